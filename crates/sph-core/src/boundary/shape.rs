@@ -1,0 +1,171 @@
+//! Collider shapes as a scene describes them, and their parry counterparts.
+
+use crate::math::Vec3;
+use crate::scene::validate::Problems;
+use parry3d::shape::{SharedShape, TriMeshFlags};
+use serde::{Deserialize, Serialize};
+
+/// A collider's geometry in its own frame (metres).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Shape {
+    /// A box with the given half extents.
+    Cuboid {
+        /// Half the box's size along x, y and z.
+        half_extents: Vec3,
+    },
+    /// A sphere.
+    Ball {
+        /// Its radius.
+        radius: f32,
+    },
+    /// A capsule along the y axis.
+    Capsule {
+        /// Half the length of its axis segment.
+        half_height: f32,
+        /// Its radius.
+        radius: f32,
+    },
+    /// A cylinder along the y axis.
+    Cylinder {
+        /// Half its height.
+        half_height: f32,
+        /// Its radius.
+        radius: f32,
+    },
+    /// The convex hull of a point cloud.
+    ConvexHull {
+        /// The points, at least four and not coplanar.
+        points: Vec<Vec3>,
+    },
+    /// A closed triangle mesh with outward-facing (counter-clockwise) triangles.
+    TriMesh {
+        /// Vertex positions.
+        vertices: Vec<Vec3>,
+        /// Triangles as triples of vertex indices.
+        indices: Vec<[u32; 3]>,
+    },
+}
+
+impl Shape {
+    pub(crate) fn validate(&self, field: &str, p: &mut Problems) {
+        match self {
+            Self::Cuboid { half_extents } => {
+                for (axis, v) in ["x", "y", "z"].iter().zip(half_extents.to_array()) {
+                    p.positive(&format!("{field}.half_extents.{axis}"), v);
+                }
+            }
+            Self::Ball { radius } => p.positive(&format!("{field}.radius"), *radius),
+            Self::Capsule {
+                half_height,
+                radius,
+            }
+            | Self::Cylinder {
+                half_height,
+                radius,
+            } => {
+                p.positive(&format!("{field}.half_height"), *half_height);
+                p.positive(&format!("{field}.radius"), *radius);
+            }
+            Self::ConvexHull { points } => {
+                for (i, v) in points.iter().enumerate() {
+                    p.finite_vec(&format!("{field}.points[{i}]"), *v);
+                }
+                if points.len() < 4 {
+                    p.push(format!("{field}.points"), "needs at least 4 points");
+                }
+            }
+            Self::TriMesh { vertices, indices } => {
+                for (i, v) in vertices.iter().enumerate() {
+                    p.finite_vec(&format!("{field}.vertices[{i}]"), *v);
+                }
+                if indices.is_empty() {
+                    p.push(format!("{field}.indices"), "needs at least one triangle");
+                }
+                let n = vertices.len() as u32;
+                if let Some(i) = indices.iter().position(|t| t.iter().any(|&v| v >= n)) {
+                    p.push(
+                        format!("{field}.indices[{i}]"),
+                        format!("vertex index out of range: there are {n} vertices"),
+                    );
+                }
+            }
+        }
+    }
+
+    /// The parry shape; fails with a message for a degenerate hull or mesh.
+    pub(crate) fn to_parry(&self) -> Result<SharedShape, String> {
+        Ok(match self {
+            Self::Cuboid { half_extents: e } => SharedShape::cuboid(e.x, e.y, e.z),
+            Self::Ball { radius } => SharedShape::ball(*radius),
+            Self::Capsule {
+                half_height,
+                radius,
+            } => SharedShape::capsule_y(*half_height, *radius),
+            Self::Cylinder {
+                half_height,
+                radius,
+            } => SharedShape::cylinder(*half_height, *radius),
+            Self::ConvexHull { points } => SharedShape::convex_hull(points)
+                .ok_or("the points are degenerate (coplanar or coincident)")?,
+            Self::TriMesh { vertices, indices } => SharedShape::trimesh_with_flags(
+                vertices.clone(),
+                indices.clone(),
+                TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES,
+            )
+            .map_err(|e| format!("not a valid triangle mesh: {e}"))?,
+        })
+    }
+
+    /// Whether projections should be bounded by a search distance (meshes: the unbounded query
+    /// costs ten times more and a particle never moves more than `h` per step).
+    pub(crate) fn bounded_query(&self) -> bool {
+        matches!(self, Self::TriMesh { .. })
+    }
+}
+
+/// A drinking glass as a closed, outward-oriented triangle mesh, standing on `y = 0` with its
+/// axis along y: outer radius `radius`, height `height`, walls and base `thickness` thick
+/// (metres), the circle split into `segments` (at least 3).
+pub fn glass_mesh(
+    radius: f32,
+    height: f32,
+    thickness: f32,
+    segments: u32,
+) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let segments = segments.max(3);
+    let inner = radius - thickness;
+    // The profile from the outer base centre round the lip to the inner floor centre.
+    let profile = [
+        (0.0, 0.0),
+        (radius, 0.0),
+        (radius, height),
+        (inner, height),
+        (inner, thickness),
+        (0.0, thickness),
+    ];
+    let mut vertices = Vec::new();
+    for s in 0..segments {
+        let angle = std::f32::consts::TAU * s as f32 / segments as f32;
+        let (sin, cos) = angle.sin_cos();
+        for &(r, y) in &profile[1..5] {
+            vertices.push(Vec3::new(r * cos, y, r * sin));
+        }
+    }
+    let bottom = vertices.len() as u32;
+    vertices.push(Vec3::new(profile[0].0, profile[0].1, 0.0));
+    let floor = bottom + 1;
+    vertices.push(Vec3::new(profile[5].0, profile[5].1, 0.0));
+    let ring = |s: u32, k: u32| (s % segments) * 4 + k;
+    let mut indices = Vec::new();
+    for s in 0..segments {
+        let t = s + 1;
+        indices.push([bottom, ring(s, 0), ring(t, 0)]);
+        for k in 0..3 {
+            indices.push([ring(s, k), ring(s, k + 1), ring(t, k + 1)]);
+            indices.push([ring(s, k), ring(t, k + 1), ring(t, k)]);
+        }
+        indices.push([floor, ring(t, 3), ring(s, 3)]);
+    }
+    (vertices, indices)
+}

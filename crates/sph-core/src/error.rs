@@ -1,0 +1,108 @@
+//! The one error type of the crate.
+
+use crate::timestep::TimeStepLimit;
+use std::fmt;
+
+/// One bad field of a scene: where it is and what is allowed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FieldError {
+    /// The field's path in the scene, such as `fluid.spacing` or `colliders[1].friction`.
+    pub field: String,
+    /// What is wrong and what would be allowed.
+    pub message: String,
+}
+
+impl fmt::Display for FieldError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+/// Every problem found in one scene, in field order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FieldErrors(pub Vec<FieldError>);
+
+impl fmt::Display for FieldErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.0.len();
+        write!(f, "{n} problem{}", if n == 1 { "" } else { "s" })?;
+        for e in &self.0 {
+            write!(f, "\n  - {e}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Everything that can go wrong in `sph-core`. A call that returns an error changes no state.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SphError {
+    /// The scene has fields outside their allowed ranges; all of them are listed.
+    #[error("invalid scene: {0}")]
+    InvalidScene(FieldErrors),
+    /// A scene file or string could not be parsed.
+    #[error("cannot parse scene ({format}): {message}")]
+    Parse {
+        /// `TOML` or `JSON`.
+        format: &'static str,
+        /// The parser's message, with the line and column where it has them.
+        message: String,
+    },
+    /// A scene file could not be read.
+    #[error("cannot read scene file {path}: {source}")]
+    Io {
+        /// The path that was tried.
+        path: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// A fixed time step far beyond a stability limit was refused before anything ran.
+    #[error(
+        "time step {dt:e} s breaks the {limit} limit: the largest stable step now is \
+         {stable_dt:e} s, and fixed steps up to {tolerance}× that are accepted (use a smaller \
+         step, or advance() to choose steps adaptively)"
+    )]
+    UnstableTimeStep {
+        /// The step that was asked for, in seconds.
+        dt: f32,
+        /// The limit it breaks.
+        limit: TimeStepLimit,
+        /// That limit's largest stable step, in seconds.
+        stable_dt: f32,
+        /// How far past a limit a fixed step may go (`time.fixed_dt_tolerance`).
+        tolerance: f32,
+    },
+    /// A step produced a non-finite position or velocity; the simulation kept its last good state.
+    #[error(
+        "step at t = {time} s made the {quantity} of particle {id} non-finite; the simulation was \
+         left at its last good state (try a smaller time step or advance())"
+    )]
+    NonFinite {
+        /// The simulated time at the start of the failed step, in seconds.
+        time: f64,
+        /// `position` or `velocity`.
+        quantity: &'static str,
+        /// The stable id of the first particle found non-finite.
+        id: u32,
+    },
+    /// An argument of a method call was out of range.
+    #[error("invalid argument `{name}`: {reason}")]
+    InvalidArgument {
+        /// The argument's name.
+        name: &'static str,
+        /// What is wrong and what would be allowed.
+        reason: String,
+    },
+}
+
+/// The crate's result type.
+pub type Result<T, E = SphError> = std::result::Result<T, E>;
+
+impl SphError {
+    pub(crate) fn argument(name: &'static str, reason: impl Into<String>) -> Self {
+        Self::InvalidArgument {
+            name,
+            reason: reason.into(),
+        }
+    }
+}

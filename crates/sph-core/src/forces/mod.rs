@@ -1,0 +1,14 @@
+//! Internal and external forces: the paper's pressure, viscosity and surface tension, and the
+//! user's interaction field.
+
+mod interaction;
+mod pressure;
+mod surface_tension;
+mod viscosity;
+
+pub use interaction::Interaction;
+pub(crate) use pressure::pressure_force;
+pub(crate) use surface_tension::ColourField;
+pub use surface_tension::SurfaceTension;
+pub use viscosity::Viscosity;
+pub(crate) use viscosity::viscosity_force;

@@ -1,0 +1,68 @@
+//! The poly6 kernel of Müller, Charypar & Gross (SCA 2003), eq. (20), used for density and colour.
+
+use super::Kernel;
+use crate::math::Vec3;
+use std::f32::consts::PI;
+
+/// `W_poly6(r) = 315/(64πh⁹) (h² − r²)³` for `r < h` (Müller et al. 2003, eq. 20).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Poly6 {
+    h: f32,
+    h2: f32,
+    coefficient: f32,
+}
+
+impl Poly6 {
+    /// The kernel for support radius `h` (metres, positive).
+    pub fn new(h: f32) -> Self {
+        Self {
+            h,
+            h2: h * h,
+            coefficient: 315.0 / (64.0 * PI * h.powi(9)),
+        }
+    }
+
+    /// `W` from the squared distance, as the density sum uses it (no square root).
+    #[inline]
+    pub fn value_r2(&self, r2: f32) -> f32 {
+        if r2 >= self.h2 {
+            return 0.0;
+        }
+        let u = self.h2 - r2;
+        self.coefficient * u * u * u
+    }
+
+    /// `∇W` from the offset and its squared length: `−6c (h² − r²)² r⃗`.
+    #[inline]
+    pub fn gradient_r2(&self, r: Vec3, r2: f32) -> Vec3 {
+        if r2 >= self.h2 {
+            return Vec3::ZERO;
+        }
+        let u = self.h2 - r2;
+        r * (-6.0 * self.coefficient * u * u)
+    }
+
+    /// `∇²W` from the squared distance: `−6c (h² − r²)(3h² − 7r²)`.
+    #[inline]
+    pub fn laplacian_r2(&self, r2: f32) -> f32 {
+        if r2 >= self.h2 {
+            return 0.0;
+        }
+        -6.0 * self.coefficient * (self.h2 - r2) * (3.0 * self.h2 - 7.0 * r2)
+    }
+}
+
+impl Kernel for Poly6 {
+    fn support(&self) -> f32 {
+        self.h
+    }
+    fn value(&self, r: f32) -> f32 {
+        self.value_r2(r * r)
+    }
+    fn gradient(&self, r: Vec3) -> Vec3 {
+        self.gradient_r2(r, r.length_squared())
+    }
+    fn laplacian(&self, r: f32) -> f32 {
+        self.laplacian_r2(r * r)
+    }
+}

@@ -1,0 +1,35 @@
+//! # sph-core
+//!
+//! The physics of sphfluid: smoothed particle hydrodynamics after Müller, Charypar & Gross,
+//! *Particle-Based Fluid Simulation for Interactive Applications* (SCA 2003), on all cores.
+//!
+//! Describe a [`Scene`], build a [`Simulation`] from it, and [`Simulation::step`] it with a fixed
+//! time step or [`Simulation::advance`] it with adaptive substeps:
+//!
+//! ```
+//! use sph_core::{Scene, Simulation};
+//! let scene = sph_core::presets::dam_break(2_000);
+//! let mut sim = Simulation::new(scene)?;
+//! sim.advance(0.01)?;
+//! assert!(sim.time() > 0.0099);
+//! println!("{:?}", sim.diagnostics());
+//! # Ok::<(), sph_core::SphError>(())
+//! ```
+//!
+//! Units are SI throughout: metres, seconds, kilograms, pascals.
+
+pub mod boundary;
+pub mod error;
+pub mod forces;
+pub mod kernel;
+pub mod math;
+pub mod neighbour;
+pub mod pressure;
+pub mod scene;
+pub mod simulation;
+pub mod timestep;
+
+pub use error::{FieldError, Result, SphError};
+pub use math::{Pose, Vec3};
+pub use scene::{Scene, presets};
+pub use simulation::{Diagnostics, Simulation};

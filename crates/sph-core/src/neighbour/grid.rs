@@ -1,0 +1,218 @@
+//! A counting-sorted uniform grid over a bounding box, folded into a power-of-two bucket table.
+
+use super::within;
+use crate::math::Vec3;
+use rayon::prelude::*;
+
+/// Cells per axis are capped here so that a cell key packs into 21 bits per axis; particles past
+/// the cap share the outermost cells, which stays correct (clamping never separates neighbours).
+const MAX_CELLS_PER_AXIS: i64 = 1 << 21;
+
+/// A uniform grid of cubic cells of size `h` over the particles' bounding box.
+///
+/// Cells map to buckets by their coordinates modulo a power-of-two table per axis, so the grid has
+/// no fixed domain and never more buckets than about twice the particle count: a compact fluid
+/// gets one bucket per cell (a dense grid, neighbouring cells adjacent in memory); a sparse spray
+/// over a large box folds several cells into one bucket, and each particle's own cell key tells
+/// them apart. Particles are counting-sorted by bucket; [`NeighbourGrid::order`] gives the
+/// permutation, which is stable, so the same input always gives the same order.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourGrid {
+    h: f32,
+    layout: Layout,
+    bucket_start: Vec<u32>,
+    keys: Vec<u64>,
+    order: Vec<u32>,
+    input_keys: Vec<u64>,
+    input_buckets: Vec<u32>,
+    cursor: Vec<u32>,
+}
+
+impl NeighbourGrid {
+    /// An empty grid for support radius `h` (metres, positive and finite).
+    pub fn new(h: f32) -> Self {
+        Self {
+            h,
+            layout: Layout {
+                inv_h: 1.0 / h,
+                ..Layout::default()
+            },
+            ..Self::default()
+        }
+    }
+
+    /// The cell size `h` in metres.
+    pub fn cell_size(&self) -> f32 {
+        self.h
+    }
+
+    /// Sorts `positions` into cells. Reuses its arrays: no allocation once they have grown.
+    pub fn rebuild(&mut self, positions: &[Vec3]) {
+        let (min, max) = bounding_box(positions);
+        let layout = &mut self.layout;
+        layout.origin = min;
+        let extent = (max - min) * layout.inv_h;
+        layout.cells = [extent.x, extent.y, extent.z]
+            .map(|e| (e.floor() as i64 + 1).clamp(1, MAX_CELLS_PER_AXIS));
+        layout.shift = table_shifts(layout.cells, positions.len());
+        let buckets = 1usize << layout.shift.iter().sum::<u32>();
+
+        self.input_keys.resize(positions.len(), 0);
+        self.input_buckets.resize(positions.len(), 0);
+        let layout = self.layout;
+        self.input_keys
+            .par_iter_mut()
+            .zip(self.input_buckets.par_iter_mut())
+            .zip(positions.par_iter())
+            .for_each(|((key, bucket), &p)| {
+                let cell = layout.cell_of(p);
+                *key = pack(cell);
+                *bucket = layout.bucket_of(cell);
+            });
+        self.counting_sort(buckets);
+    }
+
+    /// The sorted order: entry `k` is the input index of the `k`-th particle in cell order.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Calls `f(k, x − x_k, |x − x_k|²)` for every sorted particle `k` strictly within `h` of `x`.
+    ///
+    /// `sorted` must be the positions given to [`NeighbourGrid::rebuild`], permuted by
+    /// [`NeighbourGrid::order`]. The point `x` itself may be anywhere.
+    #[inline]
+    pub fn for_each_neighbour(
+        &self,
+        sorted: &[Vec3],
+        x: Vec3,
+        mut f: impl FnMut(usize, Vec3, f32),
+    ) {
+        if self.keys.is_empty() {
+            return;
+        }
+        let h2 = self.h * self.h;
+        let layout = &self.layout;
+        let [cx, cy, cz] = layout.cell_of(x);
+        let x0 = (cx - 1).max(0);
+        let x1 = (cx + 1).min(layout.cells[0] - 1);
+        for z in (cz - 1).max(0)..=(cz + 1).min(layout.cells[2] - 1) {
+            for y in (cy - 1).max(0)..=(cy + 1).min(layout.cells[1] - 1) {
+                let first = pack([x0, y, z]);
+                let span = (x1 - x0) as u64;
+                let mut visit = |range: std::ops::Range<usize>| {
+                    for k in range {
+                        if self.keys[k].wrapping_sub(first) <= span
+                            && let Some((r, r2)) = within(x, sorted[k], h2)
+                        {
+                            f(k, r, r2);
+                        }
+                    }
+                };
+                let b0 = layout.bucket_of([x0, y, z]) as usize;
+                let b1 = layout.bucket_of([x1, y, z]) as usize;
+                if b1 >= b0 && b1 - b0 == (x1 - x0) as usize {
+                    visit(self.bucket_range(b0, b1));
+                } else {
+                    for x in x0..=x1 {
+                        let b = layout.bucket_of([x, y, z]) as usize;
+                        visit(self.bucket_range(b, b));
+                    }
+                }
+            }
+        }
+    }
+
+    fn bucket_range(&self, first: usize, last: usize) -> std::ops::Range<usize> {
+        self.bucket_start[first] as usize..self.bucket_start[last + 1] as usize
+    }
+
+    fn counting_sort(&mut self, buckets: usize) {
+        self.bucket_start.clear();
+        self.bucket_start.resize(buckets + 1, 0);
+        for &b in &self.input_buckets {
+            self.bucket_start[b as usize + 1] += 1;
+        }
+        for b in 0..buckets {
+            self.bucket_start[b + 1] += self.bucket_start[b];
+        }
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.bucket_start[..buckets]);
+        self.order.resize(self.input_buckets.len(), 0);
+        for (i, &b) in self.input_buckets.iter().enumerate() {
+            let slot = &mut self.cursor[b as usize];
+            self.order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        self.keys.clear();
+        let input_keys = &self.input_keys;
+        self.keys
+            .extend(self.order.iter().map(|&i| input_keys[i as usize]));
+    }
+}
+
+/// Where cells are and which bucket each folds into.
+#[derive(Clone, Copy, Debug, Default)]
+struct Layout {
+    inv_h: f32,
+    origin: Vec3,
+    cells: [i64; 3],
+    shift: [u32; 3],
+}
+
+impl Layout {
+    /// The cell of `p`, clamped into the grid.
+    #[inline]
+    fn cell_of(&self, p: Vec3) -> [i64; 3] {
+        let c = (p - self.origin) * self.inv_h;
+        let axis = |v: f32, n: i64| (v.floor() as i64).clamp(0, n - 1);
+        [
+            axis(c.x, self.cells[0]),
+            axis(c.y, self.cells[1]),
+            axis(c.z, self.cells[2]),
+        ]
+    }
+
+    /// The bucket of a cell: its coordinates modulo the table's size per axis.
+    #[inline]
+    fn bucket_of(&self, [x, y, z]: [i64; 3]) -> u32 {
+        let [sx, sy, sz] = self.shift;
+        let fold = |v: i64, s: u32| (v as u64 & ((1u64 << s) - 1)) as u32;
+        fold(x, sx) | fold(y, sy) << sx | fold(z, sz) << (sx + sy)
+    }
+}
+
+/// Packs clamped cell coordinates into one key, x in the lowest bits, so that the keys of a row
+/// of cells along x are consecutive integers.
+#[inline]
+fn pack([x, y, z]: [i64; 3]) -> u64 {
+    x as u64 | (y as u64) << 21 | (z as u64) << 42
+}
+
+/// Bits of the bucket table per axis: enough for every cell where the table stays within about
+/// twice the particle count, halving the largest axis until it does.
+fn table_shifts(cells: [i64; 3], particles: usize) -> [u32; 3] {
+    let budget = (2 * particles).max(64).next_power_of_two().trailing_zeros();
+    let mut shift = cells.map(|n| (n as u64).next_power_of_two().trailing_zeros());
+    while shift.iter().sum::<u32>() > budget {
+        let largest = (0..3).max_by_key(|&a| (shift[a], a)).unwrap_or(0);
+        shift[largest] -= 1;
+    }
+    shift
+}
+
+fn bounding_box(positions: &[Vec3]) -> (Vec3, Vec3) {
+    if positions.is_empty() {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    positions
+        .par_iter()
+        .fold(
+            || (Vec3::INFINITY, Vec3::NEG_INFINITY),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        )
+        .reduce(
+            || (Vec3::INFINITY, Vec3::NEG_INFINITY),
+            |(a, b), (c, d)| (a.min(c), b.max(d)),
+        )
+}

@@ -1,0 +1,21 @@
+//! Neighbour search: a uniform grid of cells of size `h`, its flat neighbour lists, and the naive oracle.
+
+mod grid;
+mod lists;
+mod naive;
+
+pub use grid::NeighbourGrid;
+pub use lists::NeighbourLists;
+pub use naive::naive_neighbours;
+
+use crate::math::Vec3;
+
+/// Whether `b` lies strictly within distance `√h2` of `a`; returns `a − b` and its squared length.
+///
+/// The grid and the naive oracle share this one test, so they agree bit for bit at `r = h`.
+#[inline]
+pub(crate) fn within(a: Vec3, b: Vec3, h2: f32) -> Option<(Vec3, f32)> {
+    let r = a - b;
+    let r2 = r.length_squared();
+    (r2 < h2).then_some((r, r2))
+}

@@ -1,0 +1,43 @@
+//! The ideal-gas state equation of Müller, Charypar & Gross (SCA 2003), eq. (12).
+
+use serde::{Deserialize, Serialize};
+
+/// `p = k(ρ − ρ₀)` (Müller et al. 2003, eq. 12, Desbrun's offset form), clamped at zero
+/// unless `allow_negative` is set.
+///
+/// The speed of sound is `c = √k`; the fluid compresses by about `gH/k` under a column of height
+/// `H`, so the paper's `k = 3` is very soft (interactive, not accurate).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Muller2003 {
+    /// Gas stiffness `k` in m²/s² (J/kg); the paper uses 3.
+    pub stiffness: f32,
+    /// Keep negative pressures (the paper's literal form). Off by default: the density deficit
+    /// at a free surface then gives tension that, with a stiff `k`, makes the surface collapse
+    /// and rebound explosively (the tensile instability).
+    #[serde(default)]
+    pub allow_negative: bool,
+}
+
+impl Default for Muller2003 {
+    fn default() -> Self {
+        Self {
+            stiffness: 3.0,
+            allow_negative: false,
+        }
+    }
+}
+
+impl Muller2003 {
+    /// Pressure in Pa at density `rho` (kg/m³) for rest density `rho0`.
+    #[inline]
+    pub fn pressure(&self, rho: f32, rho0: f32) -> f32 {
+        let p = self.stiffness * (rho - rho0);
+        if self.allow_negative { p } else { p.max(0.0) }
+    }
+
+    /// `c = √k` in m/s.
+    pub fn speed_of_sound(&self) -> f32 {
+        self.stiffness.sqrt()
+    }
+}

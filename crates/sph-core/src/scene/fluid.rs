@@ -1,0 +1,126 @@
+//! The fluid's material and resolution, and the particle mass and support radius they imply.
+
+use super::validate::{ABSURD, Problems};
+use crate::kernel::Poly6;
+use serde::{Deserialize, Serialize};
+
+/// The fluid, described by what a user knows: rest density and particle spacing (or a particle
+/// count for the blocks). Mass and support radius follow unless given explicitly.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Fluid {
+    /// Rest density `ρ₀` in kg/m³.
+    pub rest_density: f32,
+    /// Lattice spacing `d` of the particles in metres. Give this or `particles`.
+    pub spacing: Option<f32>,
+    /// Total particle count wanted in the scene's blocks; the spacing follows from their volume.
+    pub particles: Option<usize>,
+    /// Support radius as a multiple of the spacing, `h/d`; 2 gives about 32 neighbours.
+    pub support_ratio: f32,
+    /// Support radius `h` in metres, overriding `support_ratio`.
+    pub support_radius: Option<f32>,
+    /// Particle mass in kg. By default it is chosen so that the interior of a lattice at the
+    /// spacing has exactly the rest density under the poly6 sum.
+    pub mass: Option<f32>,
+}
+
+impl Default for Fluid {
+    fn default() -> Self {
+        Self {
+            rest_density: 1000.0,
+            spacing: Some(0.02),
+            particles: None,
+            support_ratio: 2.0,
+            support_radius: None,
+            mass: None,
+        }
+    }
+}
+
+/// The particle parameters a [`Fluid`] resolves to (SI units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolution {
+    /// Rest density `ρ₀`, kg/m³.
+    pub rest_density: f32,
+    /// Lattice spacing `d`, m.
+    pub spacing: f32,
+    /// Support radius `h`, m.
+    pub support_radius: f32,
+    /// Particle mass `m`, kg.
+    pub mass: f32,
+    /// Collision radius of a particle, `d/2`, m.
+    pub radius: f32,
+}
+
+impl Fluid {
+    pub(crate) fn validate(&self, p: &mut Problems) {
+        p.positive("fluid.rest_density", self.rest_density);
+        match (self.spacing, self.particles) {
+            (Some(d), None) => p.positive("fluid.spacing", d),
+            (None, Some(n)) if n == 0 => p.push("fluid.particles", "must be at least 1"),
+            (None, Some(_)) => {}
+            (Some(_), Some(_)) => p.push("fluid", "give either `spacing` or `particles`, not both"),
+            (None, None) => p.push("fluid", "give `spacing` (metres) or `particles` (a count)"),
+        }
+        p.in_range("fluid.support_ratio", self.support_ratio, 1.0 + 1e-3, 10.0);
+        if let Some(h) = self.support_radius {
+            p.positive("fluid.support_radius", h);
+            if let Some(d) = self
+                .spacing
+                .filter(|d| d.is_finite() && h.is_finite() && h <= *d)
+            {
+                p.push(
+                    "fluid.support_radius",
+                    format!("must be larger than the spacing {d} m, got {h} m"),
+                );
+            }
+        }
+        if let Some(m) = self.mass {
+            p.in_range("fluid.mass", m, f32::MIN_POSITIVE, ABSURD);
+        }
+    }
+
+    /// Resolves spacing, support, mass and radius, given the total volume of the blocks (m³)
+    /// for a `particles` count. Call after validation.
+    pub fn resolve(&self, block_volume: f32) -> Resolution {
+        let spacing = match (self.spacing, self.particles) {
+            (Some(d), _) => d,
+            (None, Some(n)) => (block_volume / n as f32).cbrt(),
+            (None, None) => unreachable_spacing(),
+        };
+        let h = self.support_radius.unwrap_or(self.support_ratio * spacing);
+        let mass = self
+            .mass
+            .unwrap_or_else(|| lattice_mass(self.rest_density, spacing, h));
+        Resolution {
+            rest_density: self.rest_density,
+            spacing,
+            support_radius: h,
+            mass,
+            radius: 0.5 * spacing,
+        }
+    }
+}
+
+#[cold]
+fn unreachable_spacing() -> f32 {
+    // Validation requires `spacing` or `particles`; fall back to the default rather than panic.
+    Fluid::default().spacing.unwrap_or(0.02)
+}
+
+/// The mass that gives a simple cubic lattice of spacing `d` the density `rho0` in its interior
+/// under the poly6 sum with support `h`: `m = ρ₀ / Σ_j W(|x_j|)`.
+pub fn lattice_mass(rho0: f32, d: f32, h: f32) -> f32 {
+    let kernel = Poly6::new(h);
+    let n = (h / d).ceil() as i32;
+    let mut sum = 0.0f64;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                let r2 = (d * d) * (i * i + j * j + k * k) as f32;
+                sum += kernel.value_r2(r2) as f64;
+            }
+        }
+    }
+    (rho0 as f64 / sum) as f32
+}

@@ -1,0 +1,72 @@
+//! A collector of field problems, so that validation reports every bad field at once.
+
+use crate::error::{FieldError, FieldErrors, SphError};
+use crate::math::Vec3;
+
+/// Gathers the problems of a scene with their field paths.
+#[derive(Debug, Default)]
+pub struct Problems(Vec<FieldError>);
+
+/// Values above this are refused as absurd for any length, speed or coefficient (SI units).
+pub const ABSURD: f32 = 1e12;
+
+impl Problems {
+    /// Records a problem.
+    pub fn push(&mut self, field: impl Into<String>, message: impl Into<String>) {
+        self.0.push(FieldError {
+            field: field.into(),
+            message: message.into(),
+        });
+    }
+
+    /// `value` must be finite and in `lo..=hi`.
+    pub fn in_range(&mut self, field: &str, value: f32, lo: f32, hi: f32) {
+        if !(value.is_finite() && (lo..=hi).contains(&value)) {
+            self.push(
+                field,
+                format!("must be a finite number in [{lo}, {hi}], got {value}"),
+            );
+        }
+    }
+
+    /// `value` must be finite and strictly positive (and not absurdly large).
+    pub fn positive(&mut self, field: &str, value: f32) {
+        if !(value.is_finite() && value > 0.0 && value <= ABSURD) {
+            self.push(
+                field,
+                format!("must be a finite number in (0, {ABSURD:e}], got {value}"),
+            );
+        }
+    }
+
+    /// `value` must be finite and at least zero (and not absurdly large).
+    pub fn non_negative(&mut self, field: &str, value: f32) {
+        self.in_range(field, value, 0.0, ABSURD);
+    }
+
+    /// Every component of `value` must be finite and within ±[`ABSURD`].
+    pub fn finite_vec(&mut self, field: &str, value: Vec3) {
+        if !(value.is_finite() && value.abs().max_element() <= ABSURD) {
+            self.push(
+                field,
+                format!("must have finite components within ±{ABSURD:e}, got {value}"),
+            );
+        }
+    }
+
+    /// The scene is valid if nothing was recorded.
+    pub fn into_result(self) -> Result<(), SphError> {
+        if self.0.is_empty() {
+            Ok(())
+        } else {
+            Err(SphError::InvalidScene(FieldErrors(self.0)))
+        }
+    }
+}
+
+impl Problems {
+    /// Whether nothing has been recorded yet.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}

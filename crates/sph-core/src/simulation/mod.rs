@@ -1,0 +1,378 @@
+//! The simulation: particles, their scratch workspace, and the calls that change them.
+
+mod diagnostics;
+mod emission;
+mod passes;
+mod step;
+mod workspace;
+
+pub use diagnostics::Diagnostics;
+
+use crate::boundary::Boundary;
+use crate::error::{Result, SphError};
+use crate::forces::Interaction;
+use crate::kernel::{Poly6, Spiky, ViscosityKernel};
+use crate::math::{Pose, Vec3};
+use crate::scene::validate::Problems;
+use crate::scene::{Resolution, Scene};
+use crate::timestep::{self, LimitInputs, TimeStepLimit};
+use emission::EmitterState;
+use workspace::Workspace;
+
+/// The three kernels of the paper, built once for the support radius.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Kernels {
+    pub poly6: Poly6,
+    pub spiky: Spiky,
+    pub viscosity: ViscosityKernel,
+}
+
+/// A running fluid simulation.
+///
+/// Particles are stored one array per field. Their order changes every step (they are sorted by
+/// grid cell for cache locality); [`Simulation::ids`] gives each particle's stable id.
+pub struct Simulation {
+    scene: Scene,
+    resolution: Resolution,
+    kernels: Kernels,
+    positions: Vec<Vec3>,
+    velocities: Vec<Vec3>,
+    densities: Vec<f32>,
+    pressures: Vec<f32>,
+    ids: Vec<u32>,
+    next_id: u32,
+    time: f64,
+    boundary: Boundary,
+    emitters: Vec<EmitterState>,
+    diagnostics: Diagnostics,
+    ws: Workspace,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("particles", &self.len())
+            .field("time", &self.time)
+            .field("resolution", &self.resolution)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Simulation {
+    /// Validates the scene (every problem reported at once) and fills its blocks.
+    pub fn new(scene: Scene) -> Result<Self> {
+        scene.validate()?;
+        let resolution = scene.fluid.resolve(scene.block_volume());
+        let boundary = Boundary::new(&scene.colliders)?;
+        let mut positions = Vec::new();
+        let mut velocities = Vec::new();
+        for block in &scene.blocks {
+            let before = positions.len();
+            block.fill(resolution.spacing, &mut positions);
+            velocities.resize(positions.len(), block.velocity);
+            debug_assert!(positions.len() >= before);
+        }
+        if positions.len() > scene.max_particles {
+            return Err(too_many(positions.len(), scene.max_particles));
+        }
+        let budget: usize = scene.emitters.iter().map(|e| e.max_particles).sum();
+        let capacity = (positions.len() + budget).min(scene.max_particles);
+        positions.reserve(capacity - positions.len());
+        velocities.reserve(capacity - velocities.len());
+        let n = positions.len();
+        let h = resolution.support_radius;
+        let emitters = scene
+            .emitters
+            .iter()
+            .map(|e| EmitterState::new(*e, resolution.spacing))
+            .collect();
+        let mut sim = Self {
+            kernels: Kernels {
+                poly6: Poly6::new(h),
+                spiky: Spiky::new(h),
+                viscosity: ViscosityKernel::new(h),
+            },
+            densities: vec![resolution.rest_density; n],
+            pressures: vec![0.0; n],
+            ids: (0..n as u32).collect(),
+            next_id: n as u32,
+            positions,
+            velocities,
+            time: 0.0,
+            boundary,
+            emitters,
+            diagnostics: Diagnostics::default(),
+            ws: Workspace::new(h),
+            resolution,
+            scene,
+        };
+        sim.diagnostics.particles = n;
+        sim.update_motion_diagnostics();
+        Ok(sim)
+    }
+
+    /// The scene this simulation was built from (its interaction and collider poses as they
+    /// were at the start).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Spacing, support radius, mass and radius the scene resolved to.
+    pub fn resolution(&self) -> Resolution {
+        self.resolution
+    }
+
+    /// Simulated time in seconds.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The number of particles.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Positions in metres.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Velocities in m/s.
+    pub fn velocities(&self) -> &[Vec3] {
+        &self.velocities
+    }
+
+    /// Densities in kg/m³, as computed at the start of the last step.
+    pub fn densities(&self) -> &[f32] {
+        &self.densities
+    }
+
+    /// Pressures in Pa, as computed at the start of the last step.
+    pub fn pressures(&self) -> &[f32] {
+        &self.pressures
+    }
+
+    /// Stable particle ids: a particle keeps its id while storage is reordered.
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+
+    /// What the last step did.
+    pub fn diagnostics(&self) -> &Diagnostics {
+        &self.diagnostics
+    }
+
+    /// The current interaction field, if any.
+    pub fn interaction(&self) -> Option<Interaction> {
+        self.scene.interaction
+    }
+
+    /// Turns the interaction field on (with new settings) or off.
+    pub fn set_interaction(&mut self, interaction: Option<Interaction>) -> Result<()> {
+        if let Some(i) = &interaction {
+            let mut p = Problems::default();
+            i.validate("interaction", &mut p);
+            p.into_result()?;
+        }
+        self.scene.interaction = interaction;
+        Ok(())
+    }
+
+    /// Moves the interaction point (metres), as a user drags the mouse.
+    pub fn move_interaction(&mut self, position: Vec3) -> Result<()> {
+        let Some(i) = self.scene.interaction else {
+            return Err(SphError::argument(
+                "position",
+                "there is no interaction field to move: set one with set_interaction first",
+            ));
+        };
+        self.set_interaction(Some(Interaction { position, ..i }))
+    }
+
+    /// The number of colliders.
+    pub fn collider_count(&self) -> usize {
+        self.boundary.len()
+    }
+
+    /// The current pose of collider `index`.
+    pub fn collider_pose(&self, index: usize) -> Result<Pose> {
+        self.check_collider(index)?;
+        Ok(self.boundary.pose(index))
+    }
+
+    /// The linear (m/s) and angular (rad/s) velocity of collider `index`.
+    pub fn collider_velocity(&self, index: usize) -> Result<(Vec3, Vec3)> {
+        self.check_collider(index)?;
+        Ok(self.boundary.velocities(index))
+    }
+
+    /// Moves collider `index` to `translation` (m) and `rotation` (axis × angle, rad). The
+    /// wall velocity the fluid feels is the one set by [`Simulation::set_collider_velocity`].
+    pub fn set_collider_pose(
+        &mut self,
+        index: usize,
+        translation: Vec3,
+        rotation: Vec3,
+    ) -> Result<()> {
+        self.check_collider(index)?;
+        check_vec("translation", translation)?;
+        check_vec("rotation", rotation)?;
+        self.boundary
+            .set_pose(index, Pose::new(translation, rotation));
+        Ok(())
+    }
+
+    /// Sets the linear (m/s) and angular (rad/s) velocity of collider `index`; it then moves
+    /// by them every step, and the fluid feels its wall velocity.
+    pub fn set_collider_velocity(
+        &mut self,
+        index: usize,
+        linear: Vec3,
+        angular: Vec3,
+    ) -> Result<()> {
+        self.check_collider(index)?;
+        check_vec("linear", linear)?;
+        check_vec("angular", angular)?;
+        self.boundary.set_velocities(index, linear, angular);
+        Ok(())
+    }
+
+    /// Adds particles at `positions` (m) with `velocities` (m/s); returns their ids.
+    pub fn add_particles(
+        &mut self,
+        positions: &[Vec3],
+        velocities: &[Vec3],
+    ) -> Result<std::ops::Range<u32>> {
+        if positions.len() != velocities.len() {
+            return Err(SphError::argument(
+                "velocities",
+                format!(
+                    "needs one per position: {} positions, {} velocities",
+                    positions.len(),
+                    velocities.len()
+                ),
+            ));
+        }
+        check_all("positions", positions)?;
+        check_all("velocities", velocities)?;
+        let total = self.len() + positions.len();
+        if total > self.scene.max_particles {
+            return Err(too_many(total, self.scene.max_particles));
+        }
+        Ok(self.append(positions, velocities))
+    }
+
+    /// Replaces every velocity (m/s); the slice must hold one per particle, in storage order.
+    pub fn set_velocities(&mut self, velocities: &[Vec3]) -> Result<()> {
+        self.check_len("velocities", velocities.len())?;
+        check_all("velocities", velocities)?;
+        self.velocities.copy_from_slice(velocities);
+        self.update_motion_diagnostics();
+        Ok(())
+    }
+
+    /// Replaces every position (m); the slice must hold one per particle, in storage order.
+    pub fn set_positions(&mut self, positions: &[Vec3]) -> Result<()> {
+        self.check_len("positions", positions.len())?;
+        check_all("positions", positions)?;
+        self.positions.copy_from_slice(positions);
+        Ok(())
+    }
+
+    /// The stability limits now, each with its largest stable step in seconds, using the
+    /// accelerations of the last step (gravity and interaction before the first).
+    pub fn time_step_limits(&self) -> [(TimeStepLimit, f32); 4] {
+        let max_acc = passes::max_length(&self.ws.accelerations).max(
+            self.scene.gravity.length()
+                + self.scene.interaction.map_or(0.0, |i| i.max_acceleration()),
+        );
+        self.limits(passes::max_length(&self.velocities), max_acc)
+    }
+
+    fn limits(&self, max_speed: f32, max_acceleration: f32) -> [(TimeStepLimit, f32); 4] {
+        let rho0 = self.resolution.rest_density;
+        timestep::limits(
+            &self.scene.time,
+            &LimitInputs {
+                h: self.resolution.support_radius,
+                speed_of_sound: self.scene.pressure.speed_of_sound(),
+                max_speed,
+                max_acceleration,
+                kinematic_viscosity: self.scene.viscosity.map(|v| v.mu / rho0),
+                sigma_over_rho: self.scene.surface_tension.map(|s| s.sigma / rho0),
+            },
+        )
+    }
+
+    fn append(&mut self, positions: &[Vec3], velocities: &[Vec3]) -> std::ops::Range<u32> {
+        let first = self.next_id;
+        self.positions.extend_from_slice(positions);
+        self.velocities.extend_from_slice(velocities);
+        self.densities
+            .resize(self.positions.len(), self.resolution.rest_density);
+        self.pressures.resize(self.positions.len(), 0.0);
+        self.ids.extend(first..first + positions.len() as u32);
+        self.next_id += positions.len() as u32;
+        self.diagnostics.particles = self.len();
+        first..self.next_id
+    }
+
+    fn check_collider(&self, index: usize) -> Result<()> {
+        if index >= self.boundary.len() {
+            return Err(SphError::argument(
+                "index",
+                format!(
+                    "collider {index} does not exist: there are {}",
+                    self.boundary.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_len(&self, name: &'static str, len: usize) -> Result<()> {
+        if len != self.len() {
+            return Err(SphError::argument(
+                name,
+                format!(
+                    "needs one value per particle: {} particles, {len} values",
+                    self.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn too_many(n: usize, max: usize) -> SphError {
+    SphError::argument(
+        "particles",
+        format!("{n} particles would exceed max_particles = {max}"),
+    )
+}
+
+fn check_vec(name: &'static str, v: Vec3) -> Result<()> {
+    check_all(name, std::slice::from_ref(&v))
+}
+
+fn check_all(name: &'static str, values: &[Vec3]) -> Result<()> {
+    let limit = crate::scene::validate::ABSURD;
+    match values
+        .iter()
+        .position(|v| !(v.is_finite() && v.abs().max_element() <= limit))
+    {
+        None => Ok(()),
+        Some(i) => Err(SphError::argument(
+            name,
+            format!(
+                "entry {i} is {}: values must be finite and within ±{limit:e}",
+                values[i]
+            ),
+        )),
+    }
+}

@@ -1,0 +1,179 @@
+//! The per-particle passes of a step. Each is a gather: particle `i` reads its neighbours and
+//! writes only its own slot, so the result is the same whatever the thread count.
+
+use super::Kernels;
+use crate::boundary::Boundary;
+use crate::forces::{ColourField, Interaction, SurfaceTension, pressure_force, viscosity_force};
+use crate::math::{Pose, Vec3};
+use crate::neighbour::NeighbourLists;
+use crate::pressure::{PressureGradient, PressureModel};
+use rayon::prelude::*;
+
+/// Density by SPH summation, self included: `ρ_i = m (W(0) + Σ_j W_poly6(|x_i − x_j|))`.
+pub(crate) fn densities(
+    lists: &NeighbourLists,
+    x: &[Vec3],
+    k: &Kernels,
+    mass: f32,
+    out: &mut [f32],
+) {
+    let w0 = k.poly6.value_r2(0.0);
+    out.par_iter_mut().enumerate().for_each(|(i, rho)| {
+        let xi = x[i];
+        let sum: f32 = lists
+            .of(i)
+            .iter()
+            .map(|&j| k.poly6.value_r2((xi - x[j as usize]).length_squared()))
+            .sum();
+        *rho = mass * (w0 + sum);
+    });
+}
+
+/// Pressure from density by the state equation.
+pub(crate) fn pressures(model: &PressureModel, rho0: f32, rho: &[f32], out: &mut [f32]) {
+    out.par_iter_mut()
+        .zip(rho.par_iter())
+        .for_each(|(p, &r)| *p = model.pressure(r, rho0));
+}
+
+/// What the acceleration pass reads.
+pub(crate) struct ForceInputs<'a> {
+    pub lists: &'a NeighbourLists,
+    pub positions: &'a [Vec3],
+    pub velocities: &'a [Vec3],
+    pub densities: &'a [f32],
+    pub pressures: &'a [f32],
+    pub kernels: Kernels,
+    pub gradient: PressureGradient,
+    pub mass: f32,
+    pub mu: f32,
+    pub surface_tension: Option<SurfaceTension>,
+    pub gravity: Vec3,
+    pub interaction: Option<Interaction>,
+}
+
+/// Accelerations `a_i = f_i/ρ_i + g + a_interaction` with the terms the scene turns on compiled
+/// in: a scene without viscosity or surface tension runs a loop without them.
+pub(crate) fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
+    let spiky = input.gradient == PressureGradient::Spiky;
+    match (spiky, input.mu > 0.0, input.surface_tension.is_some()) {
+        (false, false, false) => accelerations_with::<false, false, false>(input, out),
+        (false, true, false) => accelerations_with::<false, true, false>(input, out),
+        (false, false, true) => accelerations_with::<false, false, true>(input, out),
+        (false, true, true) => accelerations_with::<false, true, true>(input, out),
+        (true, false, false) => accelerations_with::<true, false, false>(input, out),
+        (true, true, false) => accelerations_with::<true, true, false>(input, out),
+        (true, false, true) => accelerations_with::<true, false, true>(input, out),
+        (true, true, true) => accelerations_with::<true, true, true>(input, out),
+    }
+}
+
+fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: bool>(
+    c: &ForceInputs,
+    out: &mut [Vec3],
+) {
+    let k = &c.kernels;
+    let mu_mass = c.mu * c.mass;
+    let tension = c.surface_tension.unwrap_or(SurfaceTension {
+        sigma: 0.0,
+        threshold: 0.0,
+    });
+    out.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let (xi, vi, pi, rho_i) = (
+            c.positions[i],
+            c.velocities[i],
+            c.pressures[i],
+            c.densities[i],
+        );
+        let mut force = Vec3::ZERO;
+        let mut colour = ColourField::default();
+        if SURFACE {
+            colour.add(c.mass / rho_i, Vec3::ZERO, k.poly6.laplacian_r2(0.0));
+        }
+        for &j in c.lists.of(i) {
+            let j = j as usize;
+            let r = xi - c.positions[j];
+            let r2 = r.length_squared();
+            let d = r2.sqrt();
+            let rho_j = c.densities[j];
+            let grad = if SPIKY {
+                k.spiky.gradient_at(r, d)
+            } else {
+                k.poly6.gradient_r2(r, r2)
+            };
+            force += pressure_force(c.mass, pi, c.pressures[j], rho_j, grad);
+            if VISCOSITY {
+                force += viscosity_force(
+                    mu_mass,
+                    vi,
+                    c.velocities[j],
+                    rho_j,
+                    k.viscosity.laplacian_at(d),
+                );
+            }
+            if SURFACE {
+                colour.add(
+                    c.mass / rho_j,
+                    k.poly6.gradient_r2(r, r2),
+                    k.poly6.laplacian_r2(r2),
+                );
+            }
+        }
+        if SURFACE {
+            force += colour.force(&tension);
+        }
+        let external = c.interaction.map_or(Vec3::ZERO, |f| f.acceleration(xi));
+        *a = force / rho_i + c.gravity + external;
+    });
+}
+
+/// Semi-implicit (symplectic) Euler: `v' = v + a dt`, then `x' = x + v' dt`.
+pub(crate) fn integrate(
+    dt: f32,
+    x: &[Vec3],
+    v: &[Vec3],
+    a: &[Vec3],
+    x_out: &mut [Vec3],
+    v_out: &mut [Vec3],
+) {
+    x_out
+        .par_iter_mut()
+        .zip(v_out.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (xo, vo))| {
+            *vo = v[i] + a[i] * dt;
+            *xo = x[i] + *vo * dt;
+        });
+}
+
+/// Pushes every particle out of the colliders at their poses after the step.
+pub(crate) fn collide(
+    boundary: &Boundary,
+    poses: &[Pose],
+    radius: f32,
+    h: f32,
+    x: &mut [Vec3],
+    v: &mut [Vec3],
+) {
+    x.par_iter_mut()
+        .zip(v.par_iter_mut())
+        .for_each(|(x, v)| boundary.resolve(poses, radius, h, x, v));
+}
+
+/// The largest length of any vector (0 for none).
+pub(crate) fn max_length(values: &[Vec3]) -> f32 {
+    values
+        .par_iter()
+        .map(|v| v.length_squared())
+        .reduce(|| 0.0, f32::max)
+        .sqrt()
+}
+
+/// A sum whose rounding does not depend on the thread count: fixed chunks, summed in order.
+pub(crate) fn deterministic_sum<T: Sync>(values: &[T], f: impl Fn(&T) -> f64 + Sync) -> f64 {
+    let partial: Vec<f64> = values
+        .par_chunks(4096)
+        .map(|chunk| chunk.iter().map(&f).sum())
+        .collect();
+    partial.iter().sum()
+}

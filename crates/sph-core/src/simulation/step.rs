@@ -1,0 +1,295 @@
+//! One time step, as the paper's algorithm: grid → densities → pressures → accelerations →
+//! integrate → boundaries; then commit, remove, emit.
+
+use super::Simulation;
+use super::passes::{self, ForceInputs};
+use super::workspace::permute;
+use crate::error::{Result, SphError};
+use crate::timestep::{TimeStepLimit, tightest};
+
+/// Steps shorter than this fraction of a limit are snapped onto the target time instead.
+const SNAP: f64 = 1e-9;
+
+impl Simulation {
+    /// Advances by exactly `dt` seconds.
+    ///
+    /// A step more than `time.fixed_dt_tolerance` times beyond a stability limit is refused
+    /// ([`SphError::UnstableTimeStep`], naming the limit and the largest stable step), and a step
+    /// that produces non-finite values is undone ([`SphError::NonFinite`]); either way the
+    /// simulation is left exactly as it was.
+    pub fn step(&mut self, dt: f32) -> Result<&super::Diagnostics> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SphError::argument(
+                "dt",
+                format!("must be a finite number > 0 s, got {dt}"),
+            ));
+        }
+        self.prepare();
+        self.check_fixed_dt(dt)?;
+        self.finish(dt, TimeStepLimit::Fixed)?;
+        self.diagnostics.substeps = 1;
+        Ok(&self.diagnostics)
+    }
+
+    /// Advances by `duration` seconds in substeps chosen from every stability limit that applies.
+    pub fn advance(&mut self, duration: f64) -> Result<&super::Diagnostics> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(SphError::argument(
+                "duration",
+                format!("must be a finite number ≥ 0 s, got {duration}"),
+            ));
+        }
+        self.advance_to(self.time + duration)
+    }
+
+    /// Advances to simulated time `target` (s) in adaptive substeps. If a substep fails, the
+    /// simulation stays at the end of the last good substep and the error is returned.
+    pub fn advance_to(&mut self, target: f64) -> Result<&super::Diagnostics> {
+        if !(target.is_finite() && target >= self.time) {
+            return Err(SphError::argument(
+                "target",
+                format!(
+                    "must be finite and not before the current time {} s, got {target}",
+                    self.time
+                ),
+            ));
+        }
+        let mut substeps = 0u32;
+        while target - self.time > SNAP * target.abs().max(1.0) {
+            self.prepare();
+            let (limit, dt) = self.adaptive_dt(target - self.time);
+            self.finish(dt, limit)?;
+            substeps += 1;
+        }
+        self.time = self.time.max(target);
+        self.diagnostics.time = self.time;
+        self.diagnostics.substeps = substeps;
+        Ok(&self.diagnostics)
+    }
+
+    /// Sorts the particles by cell into the workspace and computes densities, pressures and
+    /// accelerations there. Changes nothing the caller can see.
+    fn prepare(&mut self) {
+        let ws = &mut self.ws;
+        ws.grid.rebuild(&self.positions);
+        permute(ws.grid.order(), &self.positions, &mut ws.positions);
+        permute(ws.grid.order(), &self.velocities, &mut ws.velocities);
+        permute(ws.grid.order(), &self.ids, &mut ws.ids);
+        ws.lists.build(&ws.grid, &ws.positions);
+        let n = ws.positions.len();
+        ws.densities.resize(n, 0.0);
+        ws.pressures.resize(n, 0.0);
+        ws.accelerations.resize(n, crate::math::Vec3::ZERO);
+        let r = &self.resolution;
+        passes::densities(
+            &ws.lists,
+            &ws.positions,
+            &self.kernels,
+            r.mass,
+            &mut ws.densities,
+        );
+        passes::pressures(
+            &self.scene.pressure,
+            r.rest_density,
+            &ws.densities,
+            &mut ws.pressures,
+        );
+        let input = ForceInputs {
+            lists: &ws.lists,
+            positions: &ws.positions,
+            velocities: &ws.velocities,
+            densities: &ws.densities,
+            pressures: &ws.pressures,
+            kernels: self.kernels,
+            gradient: self.scene.pressure_gradient,
+            mass: r.mass,
+            mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
+            surface_tension: self.scene.surface_tension,
+            gravity: self.scene.gravity,
+            interaction: self.scene.interaction,
+        };
+        passes::accelerations(&input, &mut ws.accelerations);
+    }
+
+    fn current_limits(&self) -> [(TimeStepLimit, f32); 4] {
+        let max_speed = passes::max_length(&self.ws.velocities);
+        let max_acc = passes::max_length(&self.ws.accelerations);
+        self.limits(max_speed, max_acc)
+    }
+
+    fn check_fixed_dt(&self, dt: f32) -> Result<()> {
+        let tolerance = self.scene.time.fixed_dt_tolerance;
+        let (limit, stable_dt) = tightest(&self.current_limits());
+        if dt > tolerance * stable_dt {
+            return Err(SphError::UnstableTimeStep {
+                dt,
+                limit,
+                stable_dt,
+                tolerance,
+            });
+        }
+        Ok(())
+    }
+
+    fn adaptive_dt(&self, remaining: f64) -> (TimeStepLimit, f32) {
+        let (mut limit, mut dt) = tightest(&self.current_limits());
+        if self.scene.time.max_dt < dt {
+            (limit, dt) = (TimeStepLimit::MaxDt, self.scene.time.max_dt);
+        }
+        // Split the last stretch in two even steps rather than leave a sliver.
+        if remaining <= dt as f64 {
+            (TimeStepLimit::Remaining, remaining as f32)
+        } else if remaining < 2.0 * dt as f64 {
+            (limit, (remaining / 2.0) as f32)
+        } else {
+            (limit, dt)
+        }
+    }
+
+    /// Integrates, resolves collisions and commits — unless something became non-finite.
+    fn finish(&mut self, dt: f32, limit: TimeStepLimit) -> Result<()> {
+        let ws = &mut self.ws;
+        let n = ws.positions.len();
+        ws.next_positions.resize(n, crate::math::Vec3::ZERO);
+        ws.next_velocities.resize(n, crate::math::Vec3::ZERO);
+        passes::integrate(
+            dt,
+            &ws.positions,
+            &ws.velocities,
+            &ws.accelerations,
+            &mut ws.next_positions,
+            &mut ws.next_velocities,
+        );
+        self.boundary.advanced_poses(dt, &mut ws.next_poses);
+        if !self.boundary.is_empty() {
+            let r = &self.resolution;
+            passes::collide(
+                &self.boundary,
+                &ws.next_poses,
+                r.radius,
+                r.support_radius,
+                &mut ws.next_positions,
+                &mut ws.next_velocities,
+            );
+        }
+        self.check_finite()?;
+        self.commit(dt, limit);
+        Ok(())
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let ws = &self.ws;
+        let bad = |values: &[crate::math::Vec3]| {
+            use rayon::prelude::*;
+            values.par_iter().position_first(|v| !v.is_finite())
+        };
+        for (quantity, values) in [
+            ("position", &ws.next_positions),
+            ("velocity", &ws.next_velocities),
+        ] {
+            if let Some(k) = bad(values) {
+                return Err(SphError::NonFinite {
+                    time: self.time,
+                    quantity,
+                    id: ws.ids[k],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn commit(&mut self, dt: f32, limit: TimeStepLimit) {
+        let ws = &mut self.ws;
+        std::mem::swap(&mut self.positions, &mut ws.next_positions);
+        std::mem::swap(&mut self.velocities, &mut ws.next_velocities);
+        std::mem::swap(&mut self.ids, &mut ws.ids);
+        std::mem::swap(&mut self.densities, &mut ws.densities);
+        std::mem::swap(&mut self.pressures, &mut ws.pressures);
+        self.boundary.commit_poses(&ws.next_poses);
+        self.time += dt as f64;
+        let n = ws.positions.len();
+        let d = &mut self.diagnostics;
+        d.mean_neighbours = if n > 0 {
+            ws.lists.pair_count() as f32 / n as f32
+        } else {
+            0.0
+        };
+        d.time = self.time;
+        d.dt = dt;
+        d.limit = limit;
+        d.steps += 1;
+        self.update_density_diagnostics();
+        self.remove_outside_kill_box();
+        self.emit(dt);
+        self.update_motion_diagnostics();
+    }
+
+    fn remove_outside_kill_box(&mut self) {
+        let Some(kill) = self.scene.kill_box else {
+            return;
+        };
+        let before = self.positions.len();
+        let mut keep = 0;
+        for i in 0..before {
+            if kill.contains(self.positions[i]) {
+                self.positions[keep] = self.positions[i];
+                self.velocities[keep] = self.velocities[i];
+                self.densities[keep] = self.densities[i];
+                self.pressures[keep] = self.pressures[i];
+                self.ids[keep] = self.ids[i];
+                keep += 1;
+            }
+        }
+        self.positions.truncate(keep);
+        self.velocities.truncate(keep);
+        self.densities.truncate(keep);
+        self.pressures.truncate(keep);
+        self.ids.truncate(keep);
+        self.diagnostics.removed += before - keep;
+    }
+
+    fn emit(&mut self, dt: f32) {
+        if self.emitters.is_empty() {
+            return;
+        }
+        let mut x = std::mem::take(&mut self.ws.next_positions);
+        let mut v = std::mem::take(&mut self.ws.next_velocities);
+        x.clear();
+        v.clear();
+        for e in &mut self.emitters {
+            let room = self
+                .scene
+                .max_particles
+                .saturating_sub(self.positions.len() + x.len());
+            e.emit(self.time, dt, room, &mut x, &mut v);
+        }
+        self.append(&x, &v);
+        self.diagnostics.emitted += x.len();
+        self.ws.next_positions = x;
+        self.ws.next_velocities = v;
+    }
+
+    fn update_density_diagnostics(&mut self) {
+        let rho0 = self.resolution.rest_density;
+        let n = self.densities.len();
+        let total =
+            passes::deterministic_sum(&self.densities, |&r| (r / rho0 - 1.0).max(0.0) as f64);
+        self.diagnostics.mean_density_error = if n > 0 {
+            (total / n as f64) as f32
+        } else {
+            0.0
+        };
+        self.diagnostics.max_density_error = self
+            .densities
+            .iter()
+            .fold(0.0f32, |m, &r| m.max(r / rho0 - 1.0));
+    }
+
+    pub(super) fn update_motion_diagnostics(&mut self) {
+        let m = self.resolution.mass as f64;
+        self.diagnostics.kinetic_energy =
+            0.5 * m * passes::deterministic_sum(&self.velocities, |v| v.length_squared() as f64);
+        self.diagnostics.max_speed = passes::max_length(&self.velocities);
+        self.diagnostics.particles = self.positions.len();
+    }
+}

@@ -1,0 +1,45 @@
+//! The private scratch of a simulation: grid, neighbour lists and per-step arrays, reused.
+
+use crate::math::{Pose, Vec3};
+use crate::neighbour::{NeighbourGrid, NeighbourLists};
+
+/// Everything a step computes before it commits. Grown on the first step and reused after, so
+/// steps do not allocate; never serialised.
+#[derive(Debug, Default)]
+pub(crate) struct Workspace {
+    pub grid: NeighbourGrid,
+    pub lists: NeighbourLists,
+    /// Positions, velocities and ids permuted into cell order.
+    pub positions: Vec<Vec3>,
+    pub velocities: Vec<Vec3>,
+    pub ids: Vec<u32>,
+    pub densities: Vec<f32>,
+    pub pressures: Vec<f32>,
+    pub accelerations: Vec<Vec3>,
+    /// The integrated state, swapped in when the step succeeds.
+    pub next_positions: Vec<Vec3>,
+    pub next_velocities: Vec<Vec3>,
+    pub next_poses: Vec<Pose>,
+}
+
+impl Workspace {
+    pub fn new(h: f32) -> Self {
+        Self {
+            grid: NeighbourGrid::new(h),
+            ..Self::default()
+        }
+    }
+}
+
+/// `out[k] = input[order[k]]`, in parallel, reusing `out`.
+pub(crate) fn permute<T: Copy + Send + Sync + Default>(
+    order: &[u32],
+    input: &[T],
+    out: &mut Vec<T>,
+) {
+    use rayon::prelude::*;
+    out.resize(order.len(), T::default());
+    out.par_iter_mut()
+        .zip(order.par_iter())
+        .for_each(|(o, &i)| *o = input[i as usize]);
+}

@@ -1,0 +1,130 @@
+//! Time-step limits from the literature, and the settings that choose among them.
+
+use crate::scene::validate::Problems;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which stability limit set (or would break) a time step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum TimeStepLimit {
+    /// Acoustic CFL `λ h/(c + v_max)`.
+    Acoustic,
+    /// Viscous diffusion `0.125 h²/ν`.
+    Viscous,
+    /// Body force `0.25 √(h/|a|max)`.
+    BodyForce,
+    /// Capillary waves `0.25 √(ρ₀h³/(2πσ))`.
+    Capillary,
+    /// The user's largest step, `time.max_dt`.
+    MaxDt,
+    /// The time left to the target of `advance`.
+    Remaining,
+    /// A fixed step asked for by the caller.
+    Fixed,
+}
+
+impl fmt::Display for TimeStepLimit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Acoustic => "acoustic CFL (λ·h/(c + v_max))",
+            Self::Viscous => "viscous (0.125·h²/ν)",
+            Self::BodyForce => "body-force (0.25·√(h/|a|))",
+            Self::Capillary => "capillary (0.25·√(ρ₀h³/(2πσ)))",
+            Self::MaxDt => "time.max_dt",
+            Self::Remaining => "remaining time",
+            Self::Fixed => "fixed step",
+        })
+    }
+}
+
+/// How time steps are chosen and checked.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TimeStepping {
+    /// The CFL factor `λ` of the acoustic limit, in (0, 1]; 0.4 by default.
+    pub cfl: f32,
+    /// The largest step `advance` takes, in seconds.
+    pub max_dt: f32,
+    /// A fixed step may exceed a limit by at most this factor (≥ 1) before it is refused.
+    pub fixed_dt_tolerance: f32,
+}
+
+impl Default for TimeStepping {
+    fn default() -> Self {
+        Self {
+            cfl: 0.4,
+            max_dt: 0.01,
+            fixed_dt_tolerance: 2.0,
+        }
+    }
+}
+
+impl TimeStepping {
+    pub(crate) fn validate(&self, p: &mut Problems) {
+        p.in_range("time.cfl", self.cfl, 1e-4, 1.0);
+        p.in_range("time.max_dt", self.max_dt, 1e-9, 10.0);
+        p.in_range(
+            "time.fixed_dt_tolerance",
+            self.fixed_dt_tolerance,
+            1.0,
+            100.0,
+        );
+    }
+}
+
+/// What the limits depend on at one moment of a simulation (SI units).
+#[derive(Clone, Copy, Debug)]
+pub struct LimitInputs {
+    /// Support radius `h`, m.
+    pub h: f32,
+    /// Speed of sound `c`, m/s.
+    pub speed_of_sound: f32,
+    /// Largest particle speed, m/s.
+    pub max_speed: f32,
+    /// Largest particle acceleration, m/s².
+    pub max_acceleration: f32,
+    /// Kinematic viscosity `ν = μ/ρ₀`, m²/s, when viscosity is on.
+    pub kinematic_viscosity: Option<f32>,
+    /// `σ/ρ₀` in m³/s², when surface tension is on.
+    pub sigma_over_rho: Option<f32>,
+}
+
+/// Every physical limit, each with its largest stable step in seconds; a limit that does not
+/// apply (no viscosity, no surface tension, no acceleration) is infinite.
+pub fn limits(s: &TimeStepping, x: &LimitInputs) -> [(TimeStepLimit, f32); 4] {
+    let two_pi = 2.0 * std::f32::consts::PI;
+    let viscous = match x.kinematic_viscosity {
+        Some(nu) if nu > 0.0 => 0.125 * x.h * x.h / nu,
+        _ => f32::INFINITY,
+    };
+    let body = if x.max_acceleration > 0.0 {
+        0.25 * (x.h / x.max_acceleration).sqrt()
+    } else {
+        f32::INFINITY
+    };
+    let capillary = match x.sigma_over_rho {
+        Some(s) if s > 0.0 => 0.25 * (x.h.powi(3) / (two_pi * s)).sqrt(),
+        _ => f32::INFINITY,
+    };
+    [
+        (
+            TimeStepLimit::Acoustic,
+            s.cfl * x.h / (x.speed_of_sound + x.max_speed),
+        ),
+        (TimeStepLimit::Viscous, viscous),
+        (TimeStepLimit::BodyForce, body),
+        (TimeStepLimit::Capillary, capillary),
+    ]
+}
+
+/// The smallest of `limits`, with the limit it comes from.
+pub fn tightest(limits: &[(TimeStepLimit, f32)]) -> (TimeStepLimit, f32) {
+    limits
+        .iter()
+        .copied()
+        .fold((TimeStepLimit::MaxDt, f32::INFINITY), |best, l| {
+            if l.1 < best.1 { l } else { best }
+        })
+}

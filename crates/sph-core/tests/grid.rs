@@ -1,0 +1,88 @@
+//! The neighbour grid against the naive O(N²) oracle.
+
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use sph_core::Vec3;
+use sph_core::neighbour::{NeighbourGrid, NeighbourLists, naive_neighbours};
+
+/// Neighbour lists from the grid, mapped back to input indices and sorted, for comparison.
+fn grid_neighbours(positions: &[Vec3], h: f32) -> Vec<Vec<u32>> {
+    let mut grid = NeighbourGrid::new(h);
+    grid.rebuild(positions);
+    let order = grid.order().to_vec();
+    let sorted: Vec<Vec3> = order.iter().map(|&i| positions[i as usize]).collect();
+    let mut lists = NeighbourLists::default();
+    lists.build(&grid, &sorted);
+    let mut out = vec![Vec::new(); positions.len()];
+    for (k, &i) in order.iter().enumerate() {
+        let mut n: Vec<u32> = lists.of(k).iter().map(|&j| order[j as usize]).collect();
+        n.sort_unstable();
+        out[i as usize] = n;
+    }
+    out
+}
+
+fn random_cloud(n: usize, extent: Vec3, seed: u64) -> Vec<Vec3> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| Vec3::new(rng.random(), rng.random(), rng.random()) * extent)
+        .collect()
+}
+
+#[test]
+fn grid_matches_naive_on_random_clouds() {
+    for (seed, n, extent, h) in [
+        (1, 2000, Vec3::splat(1.0), 0.08),
+        (2, 1500, Vec3::new(3.0, 0.2, 0.5), 0.05),
+        (3, 500, Vec3::splat(0.05), 0.1),
+        (4, 1000, Vec3::new(100.0, 1.0, 1.0), 0.3),
+    ] {
+        let cloud = random_cloud(n, extent, seed);
+        assert_eq!(
+            grid_neighbours(&cloud, h),
+            naive_neighbours(&cloud, h),
+            "seed {seed}"
+        );
+    }
+}
+
+#[test]
+fn grid_matches_naive_for_sparse_spray_that_folds_cells() {
+    // A far-flung cloud over 10⁴ cells per axis folds many cells into each bucket.
+    let mut cloud = random_cloud(800, Vec3::splat(0.3), 5);
+    cloud.extend(random_cloud(200, Vec3::splat(1000.0), 6));
+    cloud.push(Vec3::new(-5e6, 3e6, 1e7));
+    assert_eq!(
+        grid_neighbours(&cloud, 0.05),
+        naive_neighbours(&cloud, 0.05)
+    );
+}
+
+#[test]
+fn neighbour_at_support_boundary_is_strict() {
+    let h = 0.1f32;
+    // At exactly h the rounding of the offset decides; grid and oracle share the test, so they
+    // must agree there too, whichever way it falls.
+    for (factor, expected) in [(0.9999f32, Some(1usize)), (1.0, None), (1.0001, Some(0))] {
+        for dir in [Vec3::X, Vec3::Y, Vec3::Z, Vec3::ONE.normalize()] {
+            let pts = vec![
+                Vec3::new(0.31, -0.2, 0.7),
+                Vec3::new(0.31, -0.2, 0.7) + dir * h * factor,
+            ];
+            let grid = grid_neighbours(&pts, h);
+            assert_eq!(grid, naive_neighbours(&pts, h), "factor {factor} dir {dir}");
+            if let Some(n) = expected {
+                assert_eq!(grid[0].len(), n, "factor {factor} dir {dir}");
+            }
+        }
+    }
+}
+
+#[test]
+fn grid_handles_empty_single_and_coincident_points() {
+    assert!(grid_neighbours(&[], 0.1).is_empty());
+    assert_eq!(grid_neighbours(&[Vec3::ONE], 0.1), vec![Vec::<u32>::new()]);
+    let same = vec![Vec3::splat(0.5); 5];
+    assert_eq!(grid_neighbours(&same, 0.1), naive_neighbours(&same, 0.1));
+    assert_eq!(grid_neighbours(&same, 0.1)[0].len(), 4);
+}
