@@ -107,7 +107,10 @@ impl Shape {
                 radius,
             } => SharedShape::cylinder(*half_height, *radius),
             Self::ConvexHull { points } => SharedShape::convex_hull(points)
-                .ok_or("the points are degenerate (coplanar or coincident)")?,
+                .filter(|hull| hull.mass_properties(1.0).mass() > 0.0)
+                .ok_or(
+                    "the points are degenerate (coplanar or coincident): the hull has no volume",
+                )?,
             Self::TriMesh { vertices, indices } => SharedShape::trimesh_with_flags(
                 vertices.clone(),
                 indices.clone(),

@@ -7,7 +7,7 @@ mod surface_tension;
 mod viscosity;
 
 pub use interaction::Interaction;
-pub(crate) use pressure::pressure_force;
+pub(crate) use pressure::{pressure_acceleration, pressure_force};
 pub(crate) use surface_tension::ColourField;
 pub use surface_tension::SurfaceTension;
 pub use viscosity::Viscosity;

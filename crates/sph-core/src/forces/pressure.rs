@@ -1,4 +1,4 @@
-//! The symmetrised pressure force of Müller et al. (SCA 2003), eq. (10).
+//! The two discretisations of the pressure force: Müller et al. (2003) and Monaghan (1992).
 
 use crate::math::Vec3;
 
@@ -10,4 +10,17 @@ use crate::math::Vec3;
 #[inline]
 pub(crate) fn pressure_force(mass: f32, p_i: f32, p_j: f32, rho_j: f32, grad_spiky: Vec3) -> Vec3 {
     grad_spiky * (-mass * (p_i + p_j) / (2.0 * rho_j))
+}
+
+/// The contribution of particle `j` to the pressure acceleration of `i` (m/s²):
+/// `−m (p_i/ρ_i² + p_j/ρ_j²) ∇W(x_i − x_j)` (Monaghan 1992).
+#[inline]
+pub(crate) fn pressure_acceleration(
+    mass: f32,
+    p_over_rho2_i: f32,
+    p_j: f32,
+    rho_j: f32,
+    grad: Vec3,
+) -> Vec3 {
+    grad * (-mass * (p_over_rho2_i + p_j / (rho_j * rho_j)))
 }

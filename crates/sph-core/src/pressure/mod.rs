@@ -19,20 +19,23 @@ pub enum PressureModel {
     Tait(Tait),
 }
 
-/// Which kernel's gradient drives the pressure force.
+/// How the pressure force is discretised.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum PressureGradient {
-    /// The gradient of poly6, the kernel the density is summed with. Density and force then
-    /// come from one kernel, so pressure does no work it did not store as compression: a stiff
-    /// state equation stays stable. (Two 1 m/s blocks colliding, Tait with c = 15 m/s: the
-    /// kinetic energy falls as it should; with `spiky` it rises by 28 %.)
+pub enum PressureForce {
+    /// `a_i = −Σ m (p_i/ρ_i² + p_j/ρ_j²) ∇W_poly6` (Monaghan, *Smoothed particle
+    /// hydrodynamics*, ARA&A 1992): the gradient of the kernel the density is summed with, in
+    /// the form that follows from the density sum by a variational principle. It recovers `∇p`
+    /// in the bulk, conserves momentum and does no work that compression did not store, so a
+    /// stiff state equation stays stable and a tank at rest has the hydrostatic pressure.
     #[default]
-    Poly6,
-    /// The spiky gradient, as in Müller et al. (2003) eq. (21): it keeps repelling at very short
-    /// range, but it is not the gradient of the density kernel, so pressure can create energy.
-    /// Safe with the paper's soft gas stiffness (k ≈ 3), unstable with stiff state equations.
-    Spiky,
+    Monaghan1992,
+    /// `f_i = −Σ m (p_i + p_j)/(2ρ_j) ∇W_spiky` (Müller et al. 2003, eq. 10). In the bulk the
+    /// `p_i` half of the sum vanishes, so it exerts only `∇p/2`: a tank at rest carries about
+    /// 1.6× the hydrostatic pressure. The spiky gradient is not that of the density kernel, so
+    /// pressure can create energy (two blocks colliding at 1 m/s with Tait, c = 15 m/s, gain
+    /// 28 % kinetic energy). Faithful to the paper and fine with its soft stiffness k ≈ 3.
+    Muller2003,
 }
 
 impl Default for PressureModel {

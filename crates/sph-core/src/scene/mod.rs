@@ -17,7 +17,7 @@ use crate::boundary::Collider;
 use crate::error::SphError;
 use crate::forces::{Interaction, SurfaceTension, Viscosity};
 use crate::math::Vec3;
-use crate::pressure::{PressureGradient, PressureModel};
+use crate::pressure::{PressureForce, PressureModel};
 use crate::timestep::TimeStepping;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -54,9 +54,9 @@ pub struct Scene {
     /// The state equation.
     #[serde(default)]
     pub pressure: PressureModel,
-    /// Which kernel gradient the pressure force uses.
+    /// How the pressure force is discretised.
     #[serde(default)]
-    pub pressure_gradient: PressureGradient,
+    pub pressure_force: PressureForce,
     /// Viscosity, if on.
     #[serde(default)]
     pub viscosity: Option<Viscosity>,
@@ -102,7 +102,7 @@ impl Default for Scene {
         Self {
             fluid: Fluid::default(),
             pressure: PressureModel::default(),
-            pressure_gradient: PressureGradient::default(),
+            pressure_force: PressureForce::default(),
             viscosity: None,
             surface_tension: None,
             interaction: None,

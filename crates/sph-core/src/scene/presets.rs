@@ -4,7 +4,7 @@ use super::{Block, Fluid, KillBox, Scene};
 use crate::boundary::Collider;
 use crate::forces::{SurfaceTension, Viscosity};
 use crate::math::Vec3;
-use crate::pressure::{Muller2003, PressureGradient, PressureModel, Tait};
+use crate::pressure::{Muller2003, PressureForce, PressureModel, Tait};
 
 /// The water of Müller et al. (2003) as Kelager (2006) reproduces it: ρ₀ = 998.29 kg/m³,
 /// m = 0.02 kg, h = 0.0457 m, k = 3 J/kg, μ = 3.5 Pa·s, σ = 0.0728 N/m, l = 7.065. The spacing
@@ -24,7 +24,7 @@ pub fn muller2003_water() -> Scene {
             stiffness: 3.0,
             allow_negative: false,
         }),
-        pressure_gradient: PressureGradient::Spiky,
+        pressure_force: PressureForce::Muller2003,
         viscosity: Some(Viscosity { mu: 3.5 }),
         surface_tension: Some(SurfaceTension {
             sigma: 0.0728,

@@ -3,10 +3,13 @@
 
 use super::Kernels;
 use crate::boundary::Boundary;
-use crate::forces::{ColourField, Interaction, SurfaceTension, pressure_force, viscosity_force};
+use crate::forces::{
+    ColourField, Interaction, SurfaceTension, pressure_acceleration, pressure_force,
+    viscosity_force,
+};
 use crate::math::{Pose, Vec3};
 use crate::neighbour::NeighbourLists;
-use crate::pressure::{PressureGradient, PressureModel};
+use crate::pressure::{PressureForce, PressureModel};
 use rayon::prelude::*;
 
 /// Density by SPH summation, self included: `ρ_i = m (W(0) + Σ_j W_poly6(|x_i − x_j|))`.
@@ -44,7 +47,7 @@ pub(crate) struct ForceInputs<'a> {
     pub densities: &'a [f32],
     pub pressures: &'a [f32],
     pub kernels: Kernels,
-    pub gradient: PressureGradient,
+    pub pressure_force: PressureForce,
     pub mass: f32,
     pub mu: f32,
     pub surface_tension: Option<SurfaceTension>,
@@ -52,10 +55,11 @@ pub(crate) struct ForceInputs<'a> {
     pub interaction: Option<Interaction>,
 }
 
-/// Accelerations `a_i = f_i/ρ_i + g + a_interaction` with the terms the scene turns on compiled
+/// Accelerations `a_i = f_i/ρ_i + g + a_interaction` (the Monaghan pressure term is an
+/// acceleration already) with the terms the scene turns on compiled
 /// in: a scene without viscosity or surface tension runs a loop without them.
 pub(crate) fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
-    let spiky = input.gradient == PressureGradient::Spiky;
+    let spiky = input.pressure_force == PressureForce::Muller2003;
     match (spiky, input.mu > 0.0, input.surface_tension.is_some()) {
         (false, false, false) => accelerations_with::<false, false, false>(input, out),
         (false, true, false) => accelerations_with::<false, true, false>(input, out),
@@ -86,6 +90,8 @@ fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: b
             c.densities[i],
         );
         let mut force = Vec3::ZERO;
+        let mut pressure_acc = Vec3::ZERO;
+        let p_over_rho2 = pi / (rho_i * rho_i);
         let mut colour = ColourField::default();
         if SURFACE {
             colour.add(c.mass / rho_i, Vec3::ZERO, k.poly6.laplacian_r2(0.0));
@@ -96,12 +102,14 @@ fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: b
             let r2 = r.length_squared();
             let d = r2.sqrt();
             let rho_j = c.densities[j];
-            let grad = if SPIKY {
-                k.spiky.gradient_at(r, d)
+            if SPIKY {
+                let grad = k.spiky.gradient_at(r, d);
+                force += pressure_force(c.mass, pi, c.pressures[j], rho_j, grad);
             } else {
-                k.poly6.gradient_r2(r, r2)
-            };
-            force += pressure_force(c.mass, pi, c.pressures[j], rho_j, grad);
+                let grad = k.poly6.gradient_r2(r, r2);
+                pressure_acc +=
+                    pressure_acceleration(c.mass, p_over_rho2, c.pressures[j], rho_j, grad);
+            }
             if VISCOSITY {
                 force += viscosity_force(
                     mu_mass,
@@ -123,7 +131,7 @@ fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: b
             force += colour.force(&tension);
         }
         let external = c.interaction.map_or(Vec3::ZERO, |f| f.acceleration(xi));
-        *a = force / rho_i + c.gravity + external;
+        *a = force / rho_i + pressure_acc + c.gravity + external;
     });
 }
 

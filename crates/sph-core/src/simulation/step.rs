@@ -101,7 +101,7 @@ impl Simulation {
             densities: &ws.densities,
             pressures: &ws.pressures,
             kernels: self.kernels,
-            gradient: self.scene.pressure_gradient,
+            pressure_force: self.scene.pressure_force,
             mass: r.mass,
             mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
             surface_tension: self.scene.surface_tension,

@@ -1,0 +1,384 @@
+//! Physical and numerical properties of the solver on small scenes.
+
+use sph_core::boundary::{Collider, Shape, Side, glass_mesh};
+use sph_core::forces::{Interaction, SurfaceTension, Viscosity};
+use sph_core::pressure::{PressureForce, PressureModel, Tait};
+use sph_core::scene::{Block, Emitter, Fluid, KillBox, Region, lattice_mass};
+use sph_core::{Scene, Simulation, SphError, Vec3};
+
+/// A stiff, weightless scene with no walls, for conservation tests.
+fn free_scene(pressure_force: PressureForce) -> Scene {
+    Scene {
+        fluid: Fluid {
+            spacing: Some(0.01),
+            ..Fluid::default()
+        },
+        pressure: PressureModel::Tait(Tait {
+            speed_of_sound: 10.0,
+            ..Tait::default()
+        }),
+        pressure_force,
+        viscosity: Some(Viscosity { mu: 0.05 }),
+        gravity: Vec3::ZERO,
+        ..Scene::default()
+    }
+}
+
+fn jittered_block(min: Vec3, max: Vec3, jitter: f32, seed: u64) -> Block {
+    Block {
+        jitter,
+        seed,
+        ..Block::cuboid(min, max)
+    }
+}
+
+fn momentum(sim: &Simulation) -> Vec3 {
+    sim.velocities().iter().copied().sum::<Vec3>() * sim.resolution().mass
+}
+
+#[test]
+fn symmetric_pressure_and_viscosity_conserve_momentum() {
+    for gradient in [PressureForce::Monaghan1992, PressureForce::Muller2003] {
+        let mut scene = free_scene(gradient);
+        scene.blocks = vec![jittered_block(Vec3::ZERO, Vec3::splat(0.1), 0.3, 7)];
+        let mut sim = Simulation::new(scene).unwrap();
+        // Random velocities make viscosity act; the jitter makes pressure act.
+        let v: Vec<Vec3> = sim
+            .positions()
+            .iter()
+            .map(|p| Vec3::new((p.x * 91.0).sin(), (p.y * 57.0).cos(), (p.z * 33.0).sin()) * 0.3)
+            .collect();
+        sim.set_velocities(&v).unwrap();
+        let before = momentum(&sim);
+        for _ in 0..20 {
+            sim.step(2e-4).unwrap();
+        }
+        let after = momentum(&sim);
+        // f32 sums of ~1000 terms: relative rounding near 1e-5 of the momentum scale.
+        let scale = sim.resolution().mass * 0.3 * sim.len() as f32;
+        assert!(
+            (after - before).length() < 1e-4 * scale,
+            "{gradient:?}: momentum {before} -> {after} (scale {scale})"
+        );
+    }
+}
+
+#[test]
+fn lattice_interior_has_rest_density() {
+    let mut scene = free_scene(PressureForce::Monaghan1992);
+    scene.blocks = vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.12))];
+    let mut sim = Simulation::new(scene.clone()).unwrap();
+    sim.step(1e-6).unwrap();
+    let h = sim.resolution().support_radius;
+    let interior = |p: &Vec3| p.cmpgt(Vec3::splat(h)).all() && p.cmplt(Vec3::splat(0.12 - h)).all();
+    let rho0 = 1000.0;
+    let worst = |sim: &Simulation| {
+        sim.positions()
+            .iter()
+            .zip(sim.densities())
+            .filter(|(p, _)| interior(p))
+            .map(|(_, &r)| ((r - rho0) / rho0).abs())
+            .fold(0.0f32, f32::max)
+    };
+    // The default mass is calibrated on the lattice: only f32 rounding remains.
+    assert!(
+        worst(&sim) < 1e-5,
+        "calibrated mass: worst interior error {}",
+        worst(&sim)
+    );
+
+    // The textbook mass ρ₀d³ is within 1 % for h = 2d (the lattice sum approximates ∫W = 1).
+    scene.fluid.mass = Some(rho0 * 0.01f32.powi(3));
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.step(1e-6).unwrap();
+    assert!(
+        worst(&sim) < 0.01,
+        "mass ρ₀d³: worst interior error {}",
+        worst(&sim)
+    );
+    let calibrated = lattice_mass(rho0, 0.01, 0.02);
+    assert!(
+        (calibrated / (rho0 * 1e-6) - 1.0).abs() < 0.01,
+        "calibrated mass {calibrated}"
+    );
+}
+
+#[test]
+fn coincident_particles_stay_finite() {
+    for gradient in [PressureForce::Monaghan1992, PressureForce::Muller2003] {
+        let mut scene = free_scene(gradient);
+        scene.surface_tension = Some(SurfaceTension {
+            sigma: 0.07,
+            threshold: 1.0,
+        });
+        let mut sim = Simulation::new(scene).unwrap();
+        let same = vec![Vec3::splat(0.3); 8];
+        let mut near = same.clone();
+        near.iter_mut()
+            .enumerate()
+            .for_each(|(i, p)| p.x += i as f32 * 1e-9);
+        sim.add_particles(&same, &vec![Vec3::ZERO; 8]).unwrap();
+        sim.add_particles(&near, &vec![Vec3::ZERO; 8]).unwrap();
+        for _ in 0..50 {
+            sim.advance(1e-3).unwrap();
+        }
+        assert!(
+            sim.positions()
+                .iter()
+                .chain(sim.velocities())
+                .all(|v| v.is_finite())
+        );
+        assert!(
+            sim.densities()
+                .iter()
+                .chain(sim.pressures())
+                .all(|v| v.is_finite())
+        );
+    }
+}
+
+fn dam_scene() -> Scene {
+    let mut scene = sph_core::presets::dam_break(3000);
+    scene.surface_tension = Some(SurfaceTension {
+        sigma: 0.0728,
+        threshold: 7.065,
+    });
+    scene.blocks[0].jitter = 0.1;
+    scene
+}
+
+#[test]
+fn results_are_bitwise_identical_with_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut sim = Simulation::new(dam_scene()).unwrap();
+            sim.advance(0.02).unwrap();
+            let d = *sim.diagnostics();
+            (
+                sim.positions().to_vec(),
+                sim.velocities().to_vec(),
+                sim.ids().to_vec(),
+                d,
+            )
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(
+        one.3.steps > 10,
+        "too few steps to compare: {}",
+        one.3.steps
+    );
+    assert_eq!(one.0, two.0, "positions differ");
+    assert_eq!(one.1, two.1, "velocities differ");
+    assert_eq!(one.2, two.2, "ids differ");
+    assert_eq!(one.3, two.3, "diagnostics differ");
+}
+
+#[test]
+fn ids_stay_attached_to_particles_through_reordering() {
+    let mut scene = free_scene(PressureForce::Monaghan1992);
+    scene.blocks = vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.05))];
+    let mut sim = Simulation::new(scene).unwrap();
+    let start: Vec<(u32, Vec3)> = sim
+        .ids()
+        .iter()
+        .copied()
+        .zip(sim.positions().iter().copied())
+        .collect();
+    sim.step(1e-7).unwrap();
+    for (id, p0) in start {
+        let k = sim.ids().iter().position(|&i| i == id).unwrap();
+        assert!(
+            (sim.positions()[k] - p0).length() < 1e-6,
+            "particle {id} moved from {p0}"
+        );
+    }
+    let mut ids = sim.ids().to_vec();
+    ids.sort_unstable();
+    assert_eq!(ids, (0..sim.len() as u32).collect::<Vec<_>>());
+}
+
+#[test]
+fn oversized_fixed_step_is_refused_and_changes_nothing() {
+    let mut sim = Simulation::new(dam_scene()).unwrap();
+    let before = (sim.positions().to_vec(), sim.time());
+    let limits = sim.time_step_limits();
+    let stable = limits.iter().map(|l| l.1).fold(f32::INFINITY, f32::min);
+    match sim.step(10.0 * stable) {
+        Err(SphError::UnstableTimeStep {
+            limit, stable_dt, ..
+        }) => {
+            assert_eq!(limit, sph_core::timestep::TimeStepLimit::Acoustic);
+            assert!(stable_dt > 0.0 && stable_dt < 10.0 * stable);
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+    assert_eq!((sim.positions().to_vec(), sim.time()), before);
+    sim.step(0.5 * stable).unwrap();
+    assert!(sim.time() > 0.0);
+}
+
+#[test]
+fn adaptive_advance_lands_on_target_and_respects_limits() {
+    let mut sim = Simulation::new(dam_scene()).unwrap();
+    let d = *sim.advance(0.05).unwrap();
+    assert!((sim.time() - 0.05).abs() < 1e-9, "time {}", sim.time());
+    assert!(d.substeps > 5);
+    let acoustic = sim.time_step_limits()[0].1;
+    assert!(
+        d.dt <= 2.0 * acoustic,
+        "last dt {} vs acoustic limit {acoustic}",
+        d.dt
+    );
+}
+
+#[test]
+fn emitter_pours_its_budget_and_kill_box_removes() {
+    let scene = Scene {
+        fluid: Fluid {
+            spacing: Some(0.01),
+            ..Fluid::default()
+        },
+        emitters: vec![Emitter {
+            origin: Vec3::new(0.0, 0.5, 0.0),
+            direction: Vec3::new(0.0, -1.0, 0.0),
+            radius: 0.02,
+            speed: 1.0,
+            max_particles: 100,
+            start: 0.0,
+            stop: None,
+        }],
+        kill_box: Some(KillBox {
+            min: Vec3::splat(-1.0),
+            max: Vec3::new(1.0, 1.0, 1.0),
+        }),
+        ..Scene::default()
+    };
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.advance(0.2).unwrap();
+    let d = *sim.diagnostics();
+    assert_eq!(d.emitted, 100, "budget");
+    assert_eq!(sim.len(), 100);
+    assert!(sim.velocities().iter().all(|v| v.y < 0.0));
+    // Free fall from 0.5 m: after 1 s every particle is below y = −1 and removed.
+    sim.advance(1.0).unwrap();
+    assert_eq!(sim.len(), 0);
+    assert_eq!(sim.diagnostics().removed, 100);
+}
+
+#[test]
+fn interaction_point_attracts_and_repels() {
+    let mut scene = free_scene(PressureForce::Monaghan1992);
+    scene.blocks = vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.05))];
+    let centre = Vec3::splat(0.025);
+    for strength in [50.0f32, -50.0] {
+        scene.interaction = Some(Interaction {
+            position: centre + Vec3::X * 0.06,
+            radius: 0.1,
+            strength,
+        });
+        let mut sim = Simulation::new(scene.clone()).unwrap();
+        sim.advance(0.01).unwrap();
+        let mean_vx = sim.velocities().iter().map(|v| v.x).sum::<f32>() / sim.len() as f32;
+        assert!(
+            mean_vx * strength > 0.0,
+            "strength {strength}: mean vx {mean_vx}"
+        );
+        sim.move_interaction(Vec3::ONE).unwrap();
+        assert_eq!(sim.interaction().unwrap().position, Vec3::ONE);
+    }
+}
+
+#[test]
+fn moving_wall_pushes_fluid() {
+    let mut scene = free_scene(PressureForce::Monaghan1992);
+    scene.blocks = vec![Block::cuboid(Vec3::new(0.0, 0.0, 0.0), Vec3::splat(0.05))];
+    let mut paddle = Collider::new(
+        Shape::Cuboid {
+            half_extents: Vec3::new(0.01, 0.1, 0.1),
+        },
+        Vec3::new(-0.0101, 0.025, 0.025),
+        Side::Obstacle,
+    );
+    paddle.velocity = Vec3::new(0.5, 0.0, 0.0);
+    scene.colliders = vec![paddle];
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.advance(0.04).unwrap();
+    let paddle_face = sim.collider_pose(0).unwrap().translation.x + 0.01;
+    assert!(
+        (paddle_face - 0.02).abs() < 1e-3,
+        "paddle face at {paddle_face}"
+    );
+    let r = sim.resolution().radius;
+    let min_x = sim
+        .positions()
+        .iter()
+        .map(|p| p.x)
+        .fold(f32::INFINITY, f32::min);
+    assert!(
+        min_x >= paddle_face + r * 0.999,
+        "particle at {min_x} behind the paddle face {paddle_face}"
+    );
+    assert!(sim.velocities().iter().map(|v| v.x).sum::<f32>() > 0.0);
+}
+
+#[test]
+fn glass_mesh_keeps_water_inside_its_walls() {
+    let (vertices, indices) = glass_mesh(0.05, 0.1, 0.006, 24);
+    let scene = Scene {
+        fluid: Fluid {
+            spacing: Some(0.006),
+            ..Fluid::default()
+        },
+        pressure: PressureModel::Tait(Tait {
+            speed_of_sound: 8.0,
+            ..Tait::default()
+        }),
+        viscosity: Some(Viscosity { mu: 0.05 }),
+        blocks: vec![Block::sphere(Vec3::new(0.0, 0.05, 0.0), 0.03)],
+        colliders: vec![
+            Collider::new(
+                Shape::TriMesh { vertices, indices },
+                Vec3::ZERO,
+                Side::Obstacle,
+            ),
+            Collider::tank(Vec3::new(-0.2, -0.01, -0.2), Vec3::new(0.2, 0.3, 0.2)),
+        ],
+        ..Scene::default()
+    };
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.advance(0.3).unwrap();
+    for p in sim.positions() {
+        let radial = (p.x * p.x + p.z * p.z).sqrt();
+        assert!(
+            radial < 0.05 - 0.006 && p.y > 0.006,
+            "particle at {p} escaped into or through the glass"
+        );
+    }
+}
+
+#[test]
+fn sphere_block_fills_its_ball() {
+    let scene = Scene {
+        blocks: vec![Block {
+            region: Region::Sphere {
+                center: Vec3::ONE,
+                radius: 0.1,
+            },
+            ..Block::sphere(Vec3::ONE, 0.1)
+        }],
+        ..Scene::default()
+    };
+    let sim = Simulation::new(scene).unwrap();
+    let expected = 4.0 / 3.0 * std::f32::consts::PI * 0.1f32.powi(3) / 0.02f32.powi(3);
+    assert!(
+        (sim.len() as f32 / expected - 1.0).abs() < 0.15,
+        "{} particles, expected ≈ {expected}",
+        sim.len()
+    );
+    assert!(sim.positions().iter().all(|p| p.distance(Vec3::ONE) <= 0.1));
+}

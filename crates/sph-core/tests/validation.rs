@@ -1,0 +1,275 @@
+//! Every bad input gets an error that names the field and what is allowed; nothing panics and
+//! nothing changes.
+
+use sph_core::forces::Interaction;
+use sph_core::{Scene, Simulation, SphError, Vec3};
+
+fn problems(scene: &Scene) -> Vec<(String, String)> {
+    match scene.validate() {
+        Err(SphError::InvalidScene(errors)) => {
+            errors.0.into_iter().map(|e| (e.field, e.message)).collect()
+        }
+        other => panic!("expected InvalidScene, got {other:?}"),
+    }
+}
+
+fn assert_names(scene: &Scene, field: &str, needle: &str) {
+    let found = problems(scene);
+    assert!(
+        found.iter().any(|(f, m)| f == field && m.contains(needle)),
+        "no problem for {field} mentioning {needle:?} in {found:?}"
+    );
+}
+
+const GOOD: &str = r#"
+[fluid]
+spacing = 0.02
+
+[pressure]
+model = "tait"
+speed_of_sound = 20.0
+
+[viscosity]
+mu = 0.01
+
+[[blocks]]
+region = { type = "box", min = [0, 0, 0], max = [0.2, 0.2, 0.2] }
+
+[[colliders]]
+shape = { type = "cuboid", half_extents = [0.5, 0.5, 0.5] }
+translation = [0.5, 0.5, 0.5]
+side = "container"
+"#;
+
+#[test]
+fn good_scene_loads_from_toml_and_json_alike() {
+    let scene = Scene::from_toml_str(GOOD).unwrap();
+    scene.validate().unwrap();
+    let json = serde_json::to_string(&scene).unwrap();
+    assert_eq!(Scene::from_json_str(&json).unwrap(), scene);
+    assert_eq!(
+        Scene::from_toml_str(&scene.to_toml_string()).unwrap(),
+        scene
+    );
+    let dir = std::env::temp_dir().join(format!("sph-validation-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("s.json"), &json).unwrap();
+    assert_eq!(Scene::from_path(dir.join("s.json")).unwrap(), scene);
+    assert!(matches!(
+        Scene::from_path(dir.join("missing.toml")),
+        Err(SphError::Io { .. })
+    ));
+}
+
+#[test]
+fn malformed_and_unknown_fields_are_parse_errors_with_a_place() {
+    let truncated = &GOOD[..GOOD.len() / 2];
+    for text in [
+        truncated,
+        "[fluid]\nspacing = \"wide\"\n",
+        "[fluid]\nspasing = 0.1\n",
+        "gravity = [0, 1]\n",
+    ] {
+        match Scene::from_toml_str(text) {
+            Err(SphError::Parse {
+                format: "TOML",
+                message,
+            }) => assert!(message.contains("line"), "{message}"),
+            other => panic!("{text:?}: expected a parse error, got {other:?}"),
+        }
+    }
+    assert!(matches!(
+        Scene::from_json_str("{\"fluid\": 3"),
+        Err(SphError::Parse { format: "JSON", .. })
+    ));
+}
+
+#[test]
+fn every_numeric_field_rejects_nan_infinity_zero_and_negative() {
+    type Setter = fn(&mut Scene, f32);
+    let fields: [(&str, Setter, bool); 8] = [
+        ("fluid.rest_density", |s, v| s.fluid.rest_density = v, false),
+        ("fluid.spacing", |s, v| s.fluid.spacing = Some(v), false),
+        (
+            "fluid.support_ratio",
+            |s, v| s.fluid.support_ratio = v,
+            false,
+        ),
+        (
+            "pressure.speed_of_sound",
+            |s, v| {
+                if let sph_core::pressure::PressureModel::Tait(t) = &mut s.pressure {
+                    t.speed_of_sound = v
+                }
+            },
+            false,
+        ),
+        (
+            "viscosity.mu",
+            |s, v| s.viscosity = Some(sph_core::forces::Viscosity { mu: v }),
+            true,
+        ),
+        ("time.cfl", |s, v| s.time.cfl = v, false),
+        ("time.max_dt", |s, v| s.time.max_dt = v, false),
+        (
+            "colliders[0].friction",
+            |s, v| s.colliders[0].friction = v,
+            true,
+        ),
+    ];
+    for (field, set, zero_ok) in fields {
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.0, -1.0, 1e30] {
+            if bad == 0.0 && zero_ok {
+                continue;
+            }
+            let mut scene = Scene::from_toml_str(GOOD).unwrap();
+            set(&mut scene, bad);
+            let found = problems(&scene);
+            assert!(
+                found.iter().any(|(f, _)| f == field),
+                "{field} = {bad}: not reported in {found:?}"
+            );
+            assert!(
+                found
+                    .iter()
+                    .all(|(_, m)| m.contains("must") || m.contains("give") || m.contains("would")),
+                "{found:?}"
+            );
+            assert!(Simulation::new(scene).is_err());
+        }
+    }
+}
+
+#[test]
+fn all_problems_are_reported_at_once() {
+    let mut scene = Scene::from_toml_str(GOOD).unwrap();
+    scene.fluid.rest_density = -1.0;
+    scene.gravity = Vec3::new(f32::NAN, 0.0, 0.0);
+    scene.colliders[0].restitution = 2.0;
+    scene.time.cfl = 0.0;
+    let found = problems(&scene);
+    for field in [
+        "fluid.rest_density",
+        "gravity",
+        "colliders[0].restitution",
+        "time.cfl",
+    ] {
+        assert!(
+            found.iter().any(|(f, _)| f == field),
+            "{field} missing from {found:?}"
+        );
+    }
+}
+
+#[test]
+fn structural_problems_name_their_field() {
+    let mut s = Scene::from_toml_str(GOOD).unwrap();
+    s.fluid.support_radius = Some(0.01);
+    assert_names(&s, "fluid.support_radius", "larger than the spacing");
+
+    let mut s = Scene::from_toml_str(GOOD).unwrap();
+    s.fluid.particles = Some(1000);
+    assert_names(&s, "fluid", "not both");
+
+    let mut s = Scene::from_toml_str(GOOD).unwrap();
+    s.blocks[0].region = sph_core::scene::Region::Box {
+        min: Vec3::ONE,
+        max: Vec3::ZERO,
+    };
+    assert_names(&s, "blocks[0].max", "must exceed min");
+
+    let mut s = Scene::from_toml_str(GOOD).unwrap();
+    s.fluid.spacing = Some(1e-5);
+    assert_names(&s, "blocks", "max_particles");
+
+    let mut s = Scene::from_toml_str(GOOD).unwrap();
+    s.colliders[0].shape = sph_core::boundary::Shape::TriMesh {
+        vertices: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        indices: vec![[0, 1, 5]],
+    };
+    assert_names(&s, "colliders[0].shape.indices[0]", "out of range");
+
+    let mut s = Scene::from_toml_str(GOOD).unwrap();
+    s.colliders[0].shape = sph_core::boundary::Shape::ConvexHull {
+        points: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)],
+    };
+    match Simulation::new(s) {
+        Err(SphError::InvalidScene(e)) => assert_eq!(e.0[0].field, "colliders[0].shape"),
+        other => panic!("coplanar hull: {other:?}"),
+    }
+}
+
+#[test]
+fn bad_arguments_are_refused_and_change_nothing() {
+    let mut sim = Simulation::new(Scene::from_toml_str(GOOD).unwrap()).unwrap();
+    let snapshot = |s: &Simulation| {
+        (
+            s.positions().to_vec(),
+            s.velocities().to_vec(),
+            s.ids().to_vec(),
+            s.time(),
+        )
+    };
+    let before = snapshot(&sim);
+    let n = sim.len();
+    for dt in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+        assert!(matches!(
+            sim.step(dt),
+            Err(SphError::InvalidArgument { name: "dt", .. })
+        ));
+    }
+    assert!(matches!(
+        sim.advance(f64::NAN),
+        Err(SphError::InvalidArgument {
+            name: "duration",
+            ..
+        })
+    ));
+    assert!(matches!(
+        sim.advance_to(-1.0),
+        Err(SphError::InvalidArgument { name: "target", .. })
+    ));
+    assert!(sim.add_particles(&[Vec3::NAN], &[Vec3::ZERO]).is_err());
+    assert!(sim.add_particles(&[Vec3::ZERO], &[]).is_err());
+    assert!(sim.set_velocities(&vec![Vec3::ZERO; n + 1]).is_err());
+    let mut v = vec![Vec3::ZERO; n];
+    v[n / 2] = Vec3::INFINITY;
+    assert!(sim.set_velocities(&v).is_err());
+    assert!(sim.set_positions(&vec![Vec3::splat(f32::NAN); n]).is_err());
+    assert!(
+        sim.move_interaction(Vec3::ONE).is_err(),
+        "no interaction to move"
+    );
+    let bad = Interaction {
+        position: Vec3::ZERO,
+        radius: -1.0,
+        strength: 1.0,
+    };
+    assert!(matches!(
+        sim.set_interaction(Some(bad)),
+        Err(SphError::InvalidScene(_))
+    ));
+    assert!(sim.interaction().is_none());
+    assert!(sim.set_collider_pose(3, Vec3::ZERO, Vec3::ZERO).is_err());
+    assert!(sim.set_collider_velocity(0, Vec3::NAN, Vec3::ZERO).is_err());
+    assert_eq!(sim.collider_velocity(0).unwrap(), (Vec3::ZERO, Vec3::ZERO));
+    assert_eq!(snapshot(&sim), before);
+}
+
+#[test]
+fn zero_and_one_particle_scenes_run() {
+    let mut empty = Scene::from_toml_str(GOOD).unwrap();
+    empty.blocks.clear();
+    let mut sim = Simulation::new(empty).unwrap();
+    sim.advance(0.1).unwrap();
+    assert_eq!(sim.len(), 0);
+    sim.add_particles(&[Vec3::splat(0.5)], &[Vec3::ZERO])
+        .unwrap();
+    sim.advance(0.5).unwrap();
+    let p = sim.positions()[0];
+    let r = sim.resolution().radius;
+    assert!(
+        p.is_finite() && (p.y - r).abs() < 1e-4,
+        "a lone particle rests on the floor, got {p}"
+    );
+}
