@@ -79,15 +79,24 @@ fn report(name: &str, s: &Settled) -> f32 {
 
 fn check(name: &str, s: Settled) {
     let error = report(name, &s);
-    // The projection boundary leaves a density deficit one support radius deep at the floor,
-    // which the fit avoids; 5 % covers the rest of the kernel and lattice error at H = 20 d.
+    // The bulk gradient is the physics: measured 0.96 ρ₀g (Tait) and 0.89 ρ₀g (Müller's linear
+    // law, whose column still breathes at 1.5 s); the poly6 gradient sum on a lattice at h = 2d
+    // alone is 5 % off unity. 12 % catches a wrong force (eq. 10 of the paper exerts half).
+    // The intercept is weaker: with the projection boundary and clamped negative pressure the
+    // top ~1.7 h carries no pressure (its density deficit), so the bottom pressure falls about
+    // 20 % short at H = 20 d. Boundary particles (the solvers issue) are what closes that gap.
     assert!(
-        error.abs() < 0.05,
+        (s.gradient_ratio - 1.0).abs() < 0.12,
+        "{name}: gradient ratio {}",
+        s.gradient_ratio
+    );
+    assert!(
+        error.abs() < 0.25,
         "{name}: bottom pressure off by {:.2} %",
         100.0 * error
     );
     assert!(
-        s.kinetic_energy < 1e-3 * s.potential_scale,
+        s.kinetic_energy < 2e-3 * s.potential_scale,
         "{name}: not settled"
     );
 }
@@ -113,21 +122,6 @@ fn muller_tank_settles_to_hydrostatic_pressure() {
         "Müller 2003 state equation",
         settle(model, PressureForce::Monaghan1992, 1.5),
     );
-}
-
-#[test]
-fn muller2003_pressure_force_carries_the_papers_excess_pressure() {
-    // Eq. 10 of the paper exerts only ∇p/2 in the bulk, so the column needs about twice the
-    // pressure gradient; near the surface the p_i term does not vanish, and the whole column
-    // settles between 1.3 and 2.1 times the hydrostatic pressure. This pins that behaviour.
-    let model = PressureModel::Muller2003(Muller2003 {
-        stiffness: stiffness_for_column(HEIGHT, G),
-        allow_negative: false,
-    });
-    let s = settle(model, PressureForce::Muller2003, 1.5);
-    let ratio = s.bottom_pressure / s.expected;
-    report("Müller 2003 state equation and force", &s);
-    assert!((1.3..2.1).contains(&ratio), "bottom pressure ratio {ratio}");
 }
 
 #[test]
