@@ -117,8 +117,8 @@ fn coincident_particles_stay_finite() {
         near.iter_mut()
             .enumerate()
             .for_each(|(i, p)| p.x += i as f32 * 1e-9);
-        sim.add_particles(&same, &vec![Vec3::ZERO; 8]).unwrap();
-        sim.add_particles(&near, &vec![Vec3::ZERO; 8]).unwrap();
+        sim.add_particles(&same, &[Vec3::ZERO; 8]).unwrap();
+        sim.add_particles(&near, &[Vec3::ZERO; 8]).unwrap();
         for _ in 0..50 {
             sim.advance(1e-3).unwrap();
         }

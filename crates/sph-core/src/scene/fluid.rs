@@ -57,7 +57,7 @@ impl Fluid {
         p.positive("fluid.rest_density", self.rest_density);
         match (self.spacing, self.particles) {
             (Some(d), None) => p.positive("fluid.spacing", d),
-            (None, Some(n)) if n == 0 => p.push("fluid.particles", "must be at least 1"),
+            (None, Some(0)) => p.push("fluid.particles", "must be at least 1"),
             (None, Some(_)) => {}
             (Some(_), Some(_)) => p.push("fluid", "give either `spacing` or `particles`, not both"),
             (None, None) => p.push("fluid", "give `spacing` (metres) or `particles` (a count)"),

@@ -180,7 +180,8 @@ impl Scene {
         for (i, b) in self.blocks.iter().enumerate() {
             b.validate(&format!("blocks[{i}]"), &mut p);
         }
-        if self.fluid.particles.is_some() && !(self.block_volume() > 0.0) {
+        let volume = self.block_volume();
+        if self.fluid.particles.is_some() && (volume.is_nan() || volume <= 0.0) {
             p.push(
                 "fluid.particles",
                 "needs at least one block to spread the particles over",

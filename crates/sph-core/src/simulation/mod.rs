@@ -2,7 +2,7 @@
 
 mod diagnostics;
 mod emission;
-mod passes;
+pub mod passes;
 mod step;
 mod workspace;
 
@@ -21,9 +21,12 @@ use workspace::Workspace;
 
 /// The three kernels of the paper, built once for the support radius.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Kernels {
+pub struct Kernels {
+    /// Density and colour field.
     pub poly6: Poly6,
+    /// Pressure gradient (Müller 2003).
     pub spiky: Spiky,
+    /// Viscosity Laplacian.
     pub viscosity: ViscosityKernel,
 }
 
@@ -46,6 +49,17 @@ pub struct Simulation {
     emitters: Vec<EmitterState>,
     diagnostics: Diagnostics,
     ws: Workspace,
+}
+
+impl Kernels {
+    /// The kernels for support radius `h` (m).
+    pub fn new(h: f32) -> Self {
+        Self {
+            poly6: Poly6::new(h),
+            spiky: Spiky::new(h),
+            viscosity: ViscosityKernel::new(h),
+        }
+    }
 }
 
 impl std::fmt::Debug for Simulation {
@@ -87,11 +101,7 @@ impl Simulation {
             .map(|e| EmitterState::new(*e, resolution.spacing))
             .collect();
         let mut sim = Self {
-            kernels: Kernels {
-                poly6: Poly6::new(h),
-                spiky: Spiky::new(h),
-                viscosity: ViscosityKernel::new(h),
-            },
+            kernels: Kernels::new(h),
             densities: vec![resolution.rest_density; n],
             pressures: vec![0.0; n],
             ids: (0..n as u32).collect(),

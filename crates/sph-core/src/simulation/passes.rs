@@ -1,4 +1,4 @@
-//! The per-particle passes of a step. Each is a gather: particle `i` reads its neighbours and
+//! The per-particle passes of a step, public so that benchmarks can time each one. Each is a gather: particle `i` reads its neighbours and
 //! writes only its own slot, so the result is the same whatever the thread count.
 
 use super::Kernels;
@@ -13,13 +13,7 @@ use crate::pressure::{PressureForce, PressureModel};
 use rayon::prelude::*;
 
 /// Density by SPH summation, self included: `ρ_i = m (W(0) + Σ_j W_poly6(|x_i − x_j|))`.
-pub(crate) fn densities(
-    lists: &NeighbourLists,
-    x: &[Vec3],
-    k: &Kernels,
-    mass: f32,
-    out: &mut [f32],
-) {
+pub fn densities(lists: &NeighbourLists, x: &[Vec3], k: &Kernels, mass: f32, out: &mut [f32]) {
     let w0 = k.poly6.value_r2(0.0);
     out.par_iter_mut().enumerate().for_each(|(i, rho)| {
         let xi = x[i];
@@ -33,32 +27,44 @@ pub(crate) fn densities(
 }
 
 /// Pressure from density by the state equation.
-pub(crate) fn pressures(model: &PressureModel, rho0: f32, rho: &[f32], out: &mut [f32]) {
+pub fn pressures(model: &PressureModel, rho0: f32, rho: &[f32], out: &mut [f32]) {
     out.par_iter_mut()
         .zip(rho.par_iter())
         .for_each(|(p, &r)| *p = model.pressure(r, rho0));
 }
 
 /// What the acceleration pass reads.
-pub(crate) struct ForceInputs<'a> {
+pub struct ForceInputs<'a> {
+    /// Neighbour lists of the sorted particles.
     pub lists: &'a NeighbourLists,
+    /// Sorted positions, m.
     pub positions: &'a [Vec3],
+    /// Sorted velocities, m/s.
     pub velocities: &'a [Vec3],
+    /// Densities, kg/m³.
     pub densities: &'a [f32],
+    /// Pressures, Pa.
     pub pressures: &'a [f32],
+    /// The kernels for the support radius.
     pub kernels: Kernels,
+    /// The pressure force's discretisation.
     pub pressure_force: PressureForce,
+    /// Particle mass, kg.
     pub mass: f32,
+    /// Dynamic viscosity, Pa·s (0: off).
     pub mu: f32,
+    /// Surface tension, if on.
     pub surface_tension: Option<SurfaceTension>,
+    /// Gravity, m/s².
     pub gravity: Vec3,
+    /// Interaction field, if on.
     pub interaction: Option<Interaction>,
 }
 
 /// Accelerations `a_i = f_i/ρ_i + g + a_interaction` (the Monaghan pressure term is an
 /// acceleration already) with the terms the scene turns on compiled
 /// in: a scene without viscosity or surface tension runs a loop without them.
-pub(crate) fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
+pub fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
     let spiky = input.pressure_force == PressureForce::Muller2003;
     match (spiky, input.mu > 0.0, input.surface_tension.is_some()) {
         (false, false, false) => accelerations_with::<false, false, false>(input, out),
@@ -136,7 +142,7 @@ fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: b
 }
 
 /// Semi-implicit (symplectic) Euler: `v' = v + a dt`, then `x' = x + v' dt`.
-pub(crate) fn integrate(
+pub fn integrate(
     dt: f32,
     x: &[Vec3],
     v: &[Vec3],
@@ -169,7 +175,7 @@ pub(crate) fn collide(
 }
 
 /// The largest length of any vector (0 for none).
-pub(crate) fn max_length(values: &[Vec3]) -> f32 {
+pub fn max_length(values: &[Vec3]) -> f32 {
     values
         .par_iter()
         .map(|v| v.length_squared())
@@ -178,7 +184,7 @@ pub(crate) fn max_length(values: &[Vec3]) -> f32 {
 }
 
 /// A sum whose rounding does not depend on the thread count: fixed chunks, summed in order.
-pub(crate) fn deterministic_sum<T: Sync>(values: &[T], f: impl Fn(&T) -> f64 + Sync) -> f64 {
+pub fn deterministic_sum<T: Sync>(values: &[T], f: impl Fn(&T) -> f64 + Sync) -> f64 {
     let partial: Vec<f64> = values
         .par_chunks(4096)
         .map(|chunk| chunk.iter().map(&f).sum())
