@@ -183,11 +183,8 @@ pub fn max_length(values: &[Vec3]) -> f32 {
         .sqrt()
 }
 
-/// A sum whose rounding does not depend on the thread count: fixed chunks, summed in order.
-pub fn deterministic_sum<T: Sync>(values: &[T], f: impl Fn(&T) -> f64 + Sync) -> f64 {
-    let partial: Vec<f64> = values
-        .par_chunks(4096)
-        .map(|chunk| chunk.iter().map(&f).sum())
-        .collect();
-    partial.iter().sum()
+/// A sum whose rounding does not depend on the thread count: sequential, in storage order, in
+/// f64. It is O(N) once per step, far below the neighbour passes, and allocates nothing.
+pub(crate) fn deterministic_sum<T>(values: &[T], f: impl Fn(&T) -> f64) -> f64 {
+    values.iter().map(f).sum()
 }
