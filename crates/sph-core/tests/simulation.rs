@@ -382,3 +382,25 @@ fn sphere_block_fills_its_ball() {
     );
     assert!(sim.positions().iter().all(|p| p.distance(Vec3::ONE) <= 0.1));
 }
+
+#[test]
+fn papers_water_preset_runs_in_a_tank() {
+    // The paper's parameters: eq. 10 with the spiky kernel, k = 3, μ = 3.5, surface tension.
+    let mut scene = sph_core::presets::muller2003_water();
+    scene.blocks = vec![Block::cuboid(Vec3::ZERO, Vec3::new(0.3, 0.3, 0.3))];
+    scene.colliders = vec![Collider::tank(Vec3::ZERO, Vec3::new(0.6, 0.6, 0.3))];
+    let mut sim = Simulation::new(scene).unwrap();
+    let n = sim.len();
+    let e0 = sim.positions().iter().map(|p| p.y as f64).sum::<f64>();
+    sim.advance(1.0).unwrap();
+    let d = *sim.diagnostics();
+    assert_eq!(d.particles, n);
+    assert!(
+        sim.positions()
+            .iter()
+            .all(|p| p.is_finite() && p.y >= 0.0 && p.x <= 0.6)
+    );
+    // Potential energy must have fallen (the block spreads), and the motion stays bounded.
+    assert!(sim.positions().iter().map(|p| p.y as f64).sum::<f64>() < e0);
+    assert!(d.max_speed < 5.0, "max speed {}", d.max_speed);
+}
