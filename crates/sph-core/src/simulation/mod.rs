@@ -81,10 +81,8 @@ impl Simulation {
         let mut positions = Vec::new();
         let mut velocities = Vec::new();
         for block in &scene.blocks {
-            let before = positions.len();
             block.fill(resolution.spacing, &mut positions);
             velocities.resize(positions.len(), block.velocity);
-            debug_assert!(positions.len() >= before);
         }
         if positions.len() > scene.max_particles {
             return Err(too_many(positions.len(), scene.max_particles));
