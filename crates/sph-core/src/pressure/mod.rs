@@ -32,9 +32,10 @@ pub enum PressureForce {
     Monaghan1992,
     /// `f_i = −Σ m (p_i + p_j)/(2ρ_j) ∇W_spiky` (Müller et al. 2003, eq. 10). In the bulk the
     /// `p_i` half of the sum vanishes, so it exerts only `∇p/2` (the same form with the poly6
-    /// gradient left a settled tank at 1.56× the hydrostatic bottom pressure). The spiky gradient is not that of the density kernel, so
-    /// pressure can create energy (two blocks colliding at 1 m/s with Tait, c = 15 m/s, gain
-    /// 28 % kinetic energy). Faithful to the paper and fine with its soft stiffness k ≈ 3.
+    /// gradient left a settled tank at 1.56× the hydrostatic bottom pressure). The spiky
+    /// gradient is not that of the density kernel, so pressure can create energy (two blocks
+    /// colliding at 1 m/s with Tait, c = 15 m/s, gain 28 % kinetic energy). Faithful to the paper
+    /// and fine with its soft stiffness k ≈ 3.
     Muller2003,
 }
 

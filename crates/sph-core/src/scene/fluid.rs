@@ -83,11 +83,10 @@ impl Fluid {
     /// Resolves spacing, support, mass and radius, given the total volume of the blocks (m³)
     /// for a `particles` count. Call after validation.
     pub fn resolve(&self, block_volume: f32) -> Resolution {
-        let spacing = match (self.spacing, self.particles) {
-            (Some(d), _) => d,
-            (None, Some(n)) => (block_volume / n as f32).cbrt(),
-            (None, None) => unreachable_spacing(),
-        };
+        let spacing = self.spacing.unwrap_or_else(|| {
+            let particles = self.particles.unwrap_or(1).max(1);
+            (block_volume / particles as f32).cbrt()
+        });
         let h = self.support_radius.unwrap_or(self.support_ratio * spacing);
         let mass = self
             .mass
@@ -100,12 +99,6 @@ impl Fluid {
             radius: 0.5 * spacing,
         }
     }
-}
-
-#[cold]
-fn unreachable_spacing() -> f32 {
-    // Validation requires `spacing` or `particles`; fall back to the default rather than panic.
-    Fluid::default().spacing.unwrap_or(0.02)
 }
 
 /// The mass that gives a simple cubic lattice of spacing `d` the density `rho0` in its interior

@@ -62,9 +62,7 @@ impl Problems {
             Err(SphError::InvalidScene(FieldErrors(self.0)))
         }
     }
-}
 
-impl Problems {
     /// Whether nothing has been recorded yet.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()

@@ -1,5 +1,6 @@
-//! The per-particle passes of a step, public so that benchmarks can time each one. Each is a gather: particle `i` reads its neighbours and
-//! writes only its own slot, so the result is the same whatever the thread count.
+//! The per-particle passes of a step, public so that benchmarks can time each one. Each is a
+//! gather: particle `i` reads its neighbours and writes only its own slot, so the result is the
+//! same whatever the thread count.
 
 use super::Kernels;
 use crate::boundary::Boundary;
@@ -62,8 +63,8 @@ pub struct ForceInputs<'a> {
 }
 
 /// Accelerations `a_i = f_i/ρ_i + g + a_interaction` (the Monaghan pressure term is an
-/// acceleration already) with the terms the scene turns on compiled
-/// in: a scene without viscosity or surface tension runs a loop without them.
+/// acceleration already), with only the terms the scene turns on compiled in: a scene without
+/// viscosity or surface tension runs a loop without them.
 pub fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
     let spiky = input.pressure_force == PressureForce::Muller2003;
     match (spiky, input.mu > 0.0, input.surface_tension.is_some()) {
@@ -142,7 +143,7 @@ fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: b
 }
 
 /// Semi-implicit (symplectic) Euler: `v' = v + a dt`, then `x' = x + v' dt`.
-pub fn integrate(
+pub(crate) fn integrate(
     dt: f32,
     x: &[Vec3],
     v: &[Vec3],
@@ -175,7 +176,7 @@ pub(crate) fn collide(
 }
 
 /// The largest length of any vector (0 for none).
-pub fn max_length(values: &[Vec3]) -> f32 {
+pub(crate) fn max_length(values: &[Vec3]) -> f32 {
     values
         .par_iter()
         .map(|v| v.length_squared())
