@@ -10,6 +10,16 @@ if ! command -v cargo >/dev/null; then
 fi
 rustup component add rustfmt clippy >/dev/null 2>&1 || true
 
+# The render tests draw on whatever adapter there is; a machine without a GPU needs Mesa's
+# software Vulkan (lavapipe). They fail, never skip, without one.
+if ! ls /usr/share/vulkan/icd.d/lvp_icd.*.json >/dev/null 2>&1 && command -v apt-get >/dev/null; then
+    echo "== installing Mesa's Vulkan driver (lavapipe)"
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq mesa-vulkan-drivers libvulkan1 >/dev/null
+fi
+
 echo "== fmt"
 cargo fmt --all -- --check
 echo "== clippy"

@@ -1,0 +1,88 @@
+//! Rendering cost: a 1920×1080 splat frame of a dam-break block (the fluid fills about half the
+//! frame), with and without leaving out hidden splats, and marching cubes at two cell sizes.
+//! `SPH_BENCH_SPLATS` (default 10000,100000) and `SPH_BENCH_SURFACE` (default 50000,500000)
+//! pick the particle counts. The splat group prints which adapter drew.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use sph_core::{Simulation, Vec3, presets};
+use sph_render::surface::{SurfaceSettings, reconstruct};
+use sph_render::{Camera, ColliderMeshes, Colouring, Frame, Gpu, Renderer, Splats, WATER};
+
+fn sizes(variable: &str, default: &[usize]) -> Vec<usize> {
+    std::env::var(variable)
+        .ok()
+        .map(|s| s.split(',').filter_map(|n| n.trim().parse().ok()).collect())
+        .unwrap_or_else(|| default.to_vec())
+}
+
+/// The seeded, jittered dam-break block of `n` particles and its scene.
+fn dam_break(n: usize) -> Simulation {
+    let mut scene = presets::dam_break(n);
+    scene.blocks[0].jitter = 0.05;
+    scene.blocks[0].seed = 2003;
+    Simulation::new(scene).unwrap()
+}
+
+fn bounds(positions: &[Vec3]) -> (Vec3, Vec3) {
+    positions.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    )
+}
+
+fn splats(c: &mut Criterion) {
+    let gpu = Gpu::new().expect("the splat benchmark needs an adapter");
+    eprintln!("splats drawn on {}", gpu.describe());
+    let mut renderer = Renderer::new(gpu, 1920, 1080).unwrap();
+    let mut group = c.benchmark_group("splat_1080p");
+    group.sample_size(10);
+    for n in sizes("SPH_BENCH_SPLATS", &[10_000, 100_000]) {
+        let sim = dam_break(n);
+        let meshes = ColliderMeshes::new(&mut renderer, &sim.scene().colliders).unwrap();
+        let (lo, hi) = bounds(sim.positions());
+        // Framing the block's bounding sphere at 1.3× its size leaves the fluid about half the
+        // frame.
+        let centre = (lo + hi) * 0.5;
+        let (lo, hi) = (centre + (lo - centre) * 1.3, centre + (hi - centre) * 1.3);
+        let camera = Camera::frame_bounds(lo, hi, Vec3::new(-0.4, -0.5, -1.0), 16.0 / 9.0).unwrap();
+        let mut frame = Frame::new(camera);
+        frame.splats = Some(Splats {
+            positions: sim.positions(),
+            radius: 0.5 * sim.resolution().spacing,
+            colouring: Colouring::Uniform(WATER),
+        });
+        frame.objects = meshes.objects_of(&sim);
+        group.throughput(Throughput::Elements(n as u64));
+        for (name, cull) in [("culled", true), ("all", false)] {
+            renderer.cull_hidden = cull;
+            group.bench_function(BenchmarkId::new(name, n), |b| {
+                b.iter(|| renderer.render(&frame).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+fn marching_cubes(c: &mut Criterion) {
+    let mut group = c.benchmark_group("marching_cubes");
+    group.sample_size(10);
+    for n in sizes("SPH_BENCH_SURFACE", &[50_000, 500_000]) {
+        let sim = dam_break(n);
+        let spacing = sim.resolution().spacing;
+        group.throughput(Throughput::Elements(n as u64));
+        for cells_per_spacing in [2u32, 1] {
+            let settings = SurfaceSettings {
+                cell_size: spacing / cells_per_spacing as f32,
+                ..SurfaceSettings::new(spacing)
+            };
+            let id = BenchmarkId::new(format!("cell_spacing_over_{cells_per_spacing}"), n);
+            group.bench_function(id, |b| {
+                b.iter(|| reconstruct(sim.positions(), &settings).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, splats, marching_cubes);
+criterion_main!(benches);

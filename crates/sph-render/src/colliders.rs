@@ -1,0 +1,108 @@
+//! Colliders of a scene as triangle meshes, and how each is drawn by default.
+
+use crate::error::{Result, invalid};
+use crate::pipelines::mesh::MeshStyle;
+use crate::renderer::{MeshId, Object, Renderer};
+use crate::trimesh::TriangleMesh;
+use glam::Vec3;
+use parry3d::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder};
+use sph_core::boundary::{Collider, Shape, Side};
+use sph_core::{Pose, Simulation};
+
+/// Subdivisions of round shapes: enough that a ball reads as round at 1080p.
+const ROUND: u32 = 48;
+
+/// The collider's surface in its own frame (flat-shaded, except balls which get exact normals).
+pub fn collider_mesh(shape: &Shape) -> Result<TriangleMesh> {
+    let (positions, triangles) = match shape {
+        Shape::Cuboid { half_extents } => Cuboid::new(*half_extents).to_trimesh(),
+        Shape::Ball { radius } => return Ok(ball(*radius)),
+        Shape::Capsule {
+            half_height,
+            radius,
+        } => Capsule::new_y(*half_height, *radius).to_trimesh(ROUND, ROUND / 2),
+        Shape::Cylinder {
+            half_height,
+            radius,
+        } => Cylinder::new(*half_height, *radius).to_trimesh(ROUND),
+        Shape::ConvexHull { points } => ConvexPolyhedron::from_convex_hull(points)
+            .ok_or_else(|| invalid("convex hull: the points are degenerate"))?
+            .to_trimesh(),
+        Shape::TriMesh { vertices, indices } => (vertices.clone(), indices.clone()),
+    };
+    Ok(TriangleMesh::flat(&positions, &triangles))
+}
+
+fn ball(radius: f32) -> TriangleMesh {
+    let (positions, indices) = Ball::new(radius).to_trimesh(ROUND, ROUND / 2);
+    let normals = positions.iter().map(|p| p.normalize_or(Vec3::Y)).collect();
+    TriangleMesh {
+        positions,
+        normals,
+        indices,
+    }
+}
+
+/// How a collider is drawn unless the caller says otherwise: containers show their far walls,
+/// triangle-mesh obstacles (a glass) are glass, other obstacles are solid.
+pub fn default_style(collider: &Collider) -> MeshStyle {
+    match (collider.side, &collider.shape) {
+        (Side::Container, _) => MeshStyle::Container,
+        (Side::Obstacle, Shape::TriMesh { .. }) => MeshStyle::Glass,
+        (Side::Obstacle, _) => MeshStyle::Opaque,
+    }
+}
+
+/// Default colours (sRGB and opacity) per style.
+pub fn default_colour(style: MeshStyle) -> [u8; 4] {
+    match style {
+        MeshStyle::Opaque => [170, 160, 150, 255],
+        MeshStyle::Container => [200, 200, 205, 255],
+        MeshStyle::Glass => [215, 235, 245, 50],
+    }
+}
+
+/// A scene's colliders uploaded to a renderer once, placed at their current poses each frame.
+pub struct ColliderMeshes {
+    entries: Vec<(MeshId, MeshStyle, [u8; 4])>,
+}
+
+impl ColliderMeshes {
+    /// Uploads every collider's mesh, each with its default style and colour.
+    pub fn new(renderer: &mut Renderer, colliders: &[Collider]) -> Result<Self> {
+        let meshes = colliders
+            .iter()
+            .map(|c| collider_mesh(&c.shape))
+            .collect::<Result<Vec<_>>>()?;
+        let entries = colliders
+            .iter()
+            .zip(&meshes)
+            .map(|(c, mesh)| {
+                let style = default_style(c);
+                (renderer.add_mesh(mesh), style, default_colour(style))
+            })
+            .collect();
+        Ok(Self { entries })
+    }
+
+    /// The colliders as frame objects at `poses` (one per collider, in scene order).
+    pub fn objects(&self, poses: impl IntoIterator<Item = Pose>) -> Vec<Object> {
+        self.entries
+            .iter()
+            .zip(poses)
+            .map(|(&(mesh, style, colour), pose)| Object {
+                mesh,
+                pose: pose.to_mat4(),
+                colour,
+                style,
+            })
+            .collect()
+    }
+
+    /// The colliders of `simulation` where they are now.
+    pub fn objects_of(&self, simulation: &Simulation) -> Vec<Object> {
+        let poses =
+            (0..simulation.collider_count()).filter_map(|i| simulation.collider_pose(i).ok());
+        self.objects(poses)
+    }
+}

@@ -1,0 +1,74 @@
+// Sphere impostors: one camera-facing quad per particle, ray-cast in the fragment shader,
+// which writes the sphere's true depth so that splats intersect correctly.
+
+struct Splat {
+    @builtin(position) clip: vec4<f32>,
+    // The fragment's point on the quad, view space.
+    @location(0) on_quad: vec3<f32>,
+    @location(1) @interpolate(flat) centre: vec3<f32>,
+    @location(2) @interpolate(flat) albedo: vec3<f32>,
+};
+
+// Slopes (lateral / depth) of the two lines through the eye tangent to a circle of radius r at
+// lateral offset a and depth b > r: the roots of m²(b² − r²) − 2abm + a² − r² = 0.
+fn tangent_slopes(a: f32, b: f32, r: f32) -> vec2<f32> {
+    let k = b * b - r * r;
+    let s = r * sqrt(a * a + k);
+    return vec2<f32>((a * b - s) / k, (a * b + s) / k);
+}
+
+@vertex
+fn vs_main(
+    @builtin(vertex_index) corner: u32,
+    @location(0) position: vec3<f32>,
+    @location(1) colour: vec4<f32>,
+) -> Splat {
+    let r = globals.params.x;
+    let c = (globals.view * vec4<f32>(position, 1.0)).xyz;
+    let depth = -c.z;
+    let dist = length(c);
+    var out: Splat;
+    out.centre = c;
+    out.albedo = srgb_to_linear(colour.rgb);
+    // The quad lies in the plane of the sphere's nearest depth, so every point of the sphere is
+    // at or behind it: the depth written is never less than the rasterised one, which keeps the
+    // early depth test valid. Its sides are where the planes through the eye tangent to the
+    // sphere cut that plane: the exact bounds of the perspective silhouette.
+    let front = depth - r;
+    if (front <= 0.0 || dist <= r * 1.001) {
+        out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+        out.on_quad = c;
+        return out;
+    }
+    let sx = tangent_slopes(c.x, depth, r);
+    let sy = tangent_slopes(c.y, depth, r);
+    let pick = vec2<f32>(f32(corner & 1u), f32(corner >> 1u));
+    let slope = vec2<f32>(mix(sx.x, sx.y, pick.x), mix(sy.x, sy.y, pick.y));
+    let p = vec3<f32>(slope * front, -front);
+    out.on_quad = p;
+    out.clip = globals.proj * vec4<f32>(p, 1.0);
+    return out;
+}
+
+struct Shaded {
+    @location(0) colour: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+};
+
+@fragment
+fn fs_main(in: Splat) -> Shaded {
+    let r = globals.params.x;
+    let ray = normalize(in.on_quad);
+    let b = dot(ray, in.centre);
+    let disc = b * b - (dot(in.centre, in.centre) - r * r);
+    if (disc < 0.0) {
+        discard;
+    }
+    let hit = ray * (b - sqrt(disc));
+    let n = (hit - in.centre) / r;
+    let clip = globals.proj * vec4<f32>(hit, 1.0);
+    var out: Shaded;
+    out.colour = vec4<f32>(shade(in.albedo, n, -ray), 1.0);
+    out.depth = clip.z / clip.w;
+    return out;
+}

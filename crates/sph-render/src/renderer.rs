@@ -1,0 +1,439 @@
+//! The headless renderer: offscreen targets, pipelines and buffers made once, reused each frame.
+
+use crate::camera::Camera;
+use crate::colour::Colouring;
+use crate::error::{RenderError, Result, invalid};
+use crate::gpu::Gpu;
+use crate::image::Image;
+use crate::occlusion::Occlusion;
+use crate::pipelines::mesh::{GpuMesh, MeshDraw, MeshPipeline, MeshStyle};
+use crate::pipelines::splat::SplatPipeline;
+use crate::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, globals, globals_layout};
+use crate::trimesh::TriangleMesh;
+use glam::{Mat4, Vec3};
+use rayon::prelude::*;
+
+/// Particles drawn as spheres of one radius.
+#[derive(Clone, Copy, Debug)]
+pub struct Splats<'a> {
+    /// Centres in metres.
+    pub positions: &'a [Vec3],
+    /// Sphere radius in metres (half the particle spacing fills space without gaps).
+    pub radius: f32,
+    /// Their colours.
+    pub colouring: Colouring<'a>,
+}
+
+/// A mesh uploaded once with [`Renderer::add_mesh`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeshId(usize);
+
+/// An uploaded mesh placed in this frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Object {
+    /// Which mesh.
+    pub mesh: MeshId,
+    /// Its model-to-world transform (rigid).
+    pub pose: Mat4,
+    /// sRGB colour and opacity (opacity matters for glass only).
+    pub colour: [u8; 4],
+    /// How it is drawn.
+    pub style: MeshStyle,
+}
+
+/// Everything one image shows.
+#[derive(Clone, Debug)]
+pub struct Frame<'a> {
+    /// Where it is seen from.
+    pub camera: Camera,
+    /// The particles, if drawn as splats.
+    pub splats: Option<Splats<'a>>,
+    /// A reconstructed fluid surface, drawn as water.
+    pub surface: Option<&'a TriangleMesh>,
+    /// Colliders and other meshes.
+    pub objects: Vec<Object>,
+    /// Background colour, sRGB.
+    pub background: [u8; 3],
+}
+
+impl<'a> Frame<'a> {
+    /// An empty frame seen by `camera` on a pale background.
+    pub fn new(camera: Camera) -> Self {
+        Self {
+            camera,
+            splats: None,
+            surface: None,
+            objects: Vec::new(),
+            background: [222, 228, 236],
+        }
+    }
+}
+
+/// Colour of a reconstructed surface, sRGB.
+const SURFACE_COLOUR: [u8; 3] = [60, 130, 215];
+
+/// Renders [`Frame`]s of a fixed size to RGBA images.
+pub struct Renderer {
+    gpu: Gpu,
+    width: u32,
+    height: u32,
+    colour: wgpu::Texture,
+    colour_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+    globals: wgpu::Buffer,
+    globals_group: wgpu::BindGroup,
+    splats: SplatPipeline,
+    meshes: MeshPipeline,
+    uploaded: Vec<GpuMesh>,
+    surface: GpuMesh,
+    occlusion: Occlusion,
+    /// Direction toward the light, world space.
+    pub light: Vec3,
+    /// Leave out splats that cannot be seen (hidden behind nearer ones, or off screen) before
+    /// drawing. The image is the same; on by default on software adapters, where it makes dense
+    /// fluid several times faster to draw, off on GPUs, which reject hidden fragments themselves.
+    pub cull_hidden: bool,
+}
+
+impl Renderer {
+    /// A renderer of `width × height` images on `gpu` (each side 1 to the adapter's limit).
+    pub fn new(gpu: Gpu, width: u32, height: u32) -> Result<Self> {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(invalid(format!(
+                "renderer: image size {width}x{height}: each side must be in 1..={max}"
+            )));
+        }
+        let device = &gpu.device;
+        let extent = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let colour = target(device, extent, COLOUR_FORMAT, wgpu::TextureUsages::COPY_SRC);
+        let depth = target(device, extent, DEPTH_FORMAT, wgpu::TextureUsages::empty());
+        let padded_row = (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let layout = globals_layout(device);
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: 160,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        Ok(Self {
+            splats: SplatPipeline::new(device, &layout, gpu.early_depth_test()),
+            meshes: MeshPipeline::new(device, &layout),
+            surface: GpuMesh::new(device),
+            uploaded: Vec::new(),
+            colour_view: colour.create_view(&Default::default()),
+            depth_view: depth.create_view(&Default::default()),
+            colour,
+            readback,
+            padded_row,
+            globals,
+            globals_group,
+            width,
+            height,
+            occlusion: Occlusion::new(width, height),
+            cull_hidden: gpu.is_software(),
+            gpu,
+            light: Vec3::new(0.4, 1.0, 0.6),
+        })
+    }
+
+    /// The device this renderer draws on.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// Image width and height in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Uploads a mesh once (a collider, say) to place in any number of frames.
+    pub fn add_mesh(&mut self, mesh: &TriangleMesh) -> MeshId {
+        let mut gpu_mesh = GpuMesh::new(&self.gpu.device);
+        gpu_mesh.upload(&self.gpu.device, &self.gpu.queue, mesh);
+        self.uploaded.push(gpu_mesh);
+        MeshId(self.uploaded.len() - 1)
+    }
+
+    /// Draws `frame` and reads the image back. Fails, drawing nothing, on an invalid camera,
+    /// radius, colouring, unknown mesh or non-finite particle position.
+    pub fn render(&mut self, frame: &Frame<'_>) -> Result<Image> {
+        frame.camera.validate()?;
+        if let Some(o) = frame
+            .objects
+            .iter()
+            .find(|o| o.mesh.0 >= self.uploaded.len())
+        {
+            return Err(invalid(format!(
+                "frame: mesh {:?} was not added to this renderer",
+                o.mesh
+            )));
+        }
+        let view = frame.camera.view();
+        let proj = frame
+            .camera
+            .projection(self.width as f32 / self.height as f32);
+        let radius = self.upload_splats(frame.splats.as_ref(), view, proj, frame.camera.near)?;
+        if let Some(surface) = frame.surface {
+            self.surface
+                .upload(&self.gpu.device, &self.gpu.queue, surface);
+        }
+        let g = globals(view, proj, self.light, radius);
+        self.gpu
+            .queue
+            .write_buffer(&self.globals, 0, bytemuck::cast_slice(&g));
+        let draws = mesh_draws(&self.uploaded, &self.surface, frame);
+        self.meshes
+            .prepare(&self.gpu.device, &self.gpu.queue, &draws);
+        let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
+        self.encode_pass(&mut encoder, frame, &draws);
+        drop(draws);
+        self.copy_to_readback(&mut encoder);
+        self.gpu.queue.submit([encoder.finish()]);
+        let mut image = Image::new(self.width, self.height, self.read_back()?)?;
+        image.metadata = vec![
+            (
+                "Software".into(),
+                format!("sphfluid {}", env!("CARGO_PKG_VERSION")),
+            ),
+            ("Adapter".into(), self.gpu.describe()),
+        ];
+        Ok(image)
+    }
+
+    /// Sorts the splats front to back (so the early depth test rejects hidden ones) and uploads
+    /// them; returns the radius.
+    fn upload_splats(
+        &mut self,
+        splats: Option<&Splats<'_>>,
+        view: Mat4,
+        proj: Mat4,
+        near: f32,
+    ) -> Result<f32> {
+        let Some(s) = splats else {
+            self.splats.upload(&self.gpu.device, &self.gpu.queue, &[]);
+            return Ok(0.0);
+        };
+        if !(s.radius.is_finite() && s.radius > 0.0) {
+            return Err(invalid(format!(
+                "splats: radius must be finite and > 0 metres, got {}",
+                s.radius
+            )));
+        }
+        if let Some(i) = s.positions.par_iter().position_first(|p| !p.is_finite()) {
+            return Err(invalid(format!(
+                "splats: position {i} is not finite ({})",
+                s.positions[i]
+            )));
+        }
+        let colours = s.colouring.colours(s.positions.len())?;
+        let mut order: Vec<(u32, u32)> = s
+            .positions
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let depth = -view.transform_point3(*p).z;
+                (depth.max(0.0).to_bits(), i as u32)
+            })
+            .collect();
+        order.par_sort_unstable();
+        let mut drawn: Vec<u32> = order.into_iter().map(|(_, i)| i).collect();
+        if self.cull_hidden {
+            drawn = self
+                .occlusion
+                .visible(&drawn, s.positions, s.radius, view, proj, near);
+        }
+        let words: Vec<u32> = drawn
+            .par_iter()
+            .flat_map_iter(|&i| {
+                let p = s.positions[i as usize];
+                [
+                    p.x.to_bits(),
+                    p.y.to_bits(),
+                    p.z.to_bits(),
+                    colours[i as usize],
+                ]
+            })
+            .collect();
+        self.splats
+            .upload(&self.gpu.device, &self.gpu.queue, &words);
+        Ok(s.radius)
+    }
+
+    fn encode_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &Frame<'_>,
+        draws: &[MeshDraw<'_>],
+    ) {
+        let [r, g, b, _] = linear([
+            frame.background[0],
+            frame.background[1],
+            frame.background[2],
+            255,
+        ]);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.colour_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: f64::from(r),
+                        g: f64::from(g),
+                        b: f64::from(b),
+                        a: 1.0,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.globals_group, &[]);
+        self.meshes.draw_solid(&mut pass, draws);
+        self.splats.draw(&mut pass);
+        self.meshes.draw_glass(&mut pass, draws);
+    }
+
+    fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.colour,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+
+    /// Maps the readback buffer and strips the 256-byte row padding.
+    fn read_back(&self) -> Result<Vec<u8>> {
+        let slice = self.readback.slice(..);
+        let (sender, receiver) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = sender.send(r);
+        });
+        self.gpu
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Device(format!("waiting for the frame: {e}")))?;
+        receiver
+            .recv()
+            .map_err(|e| RenderError::Device(format!("readback never completed: {e}")))?
+            .map_err(|e| RenderError::Device(format!("mapping the readback buffer: {e}")))?;
+        let row = self.width as usize * 4;
+        let mut rgba = Vec::with_capacity(row * self.height as usize);
+        {
+            let mapped = slice
+                .get_mapped_range()
+                .map_err(|e| RenderError::Device(format!("reading the readback buffer: {e}")))?;
+            for chunk in mapped.chunks(self.padded_row as usize) {
+                rgba.extend_from_slice(&chunk[..row]);
+            }
+        }
+        self.readback.unmap();
+        Ok(rgba)
+    }
+}
+
+fn mesh_draws<'m>(
+    uploaded: &'m [GpuMesh],
+    surface: &'m GpuMesh,
+    frame: &Frame<'_>,
+) -> Vec<MeshDraw<'m>> {
+    let mut draws: Vec<MeshDraw<'m>> = frame
+        .objects
+        .iter()
+        .map(|o| MeshDraw {
+            mesh: &uploaded[o.mesh.0],
+            model: o.pose,
+            colour: linear(o.colour),
+            style: o.style,
+        })
+        .collect();
+    if frame.surface.is_some() {
+        let [r, g, b] = SURFACE_COLOUR;
+        draws.push(MeshDraw {
+            mesh: surface,
+            model: Mat4::IDENTITY,
+            colour: linear([r, g, b, 255]),
+            style: MeshStyle::Opaque,
+        });
+    }
+    draws
+}
+
+fn target(
+    device: &wgpu::Device,
+    size: wgpu::Extent3d,
+    format: wgpu::TextureFormat,
+    extra: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("target"),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | extra,
+        view_formats: &[],
+    })
+}
+
+/// sRGB bytes to linear floats; alpha stays linear.
+fn linear(c: [u8; 4]) -> [f32; 4] {
+    let f = |v: u8| {
+        let s = f32::from(v) / 255.0;
+        if s <= 0.04045 {
+            s / 12.92
+        } else {
+            ((s + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    [f(c[0]), f(c[1]), f(c[2]), f32::from(c[3]) / 255.0]
+}
