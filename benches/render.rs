@@ -33,7 +33,7 @@ fn bounds(positions: &[Vec3]) -> (Vec3, Vec3) {
 fn splats(c: &mut Criterion) {
     let gpu = Gpu::new().expect("the splat benchmark needs an adapter");
     eprintln!("splats drawn on {}", gpu.describe());
-    let mut renderer = Renderer::new(gpu, 1920, 1080).unwrap();
+    let mut renderer = Renderer::new(&gpu, 1920, 1080).unwrap();
     let mut group = c.benchmark_group("splat_1080p");
     group.sample_size(10);
     for n in sizes("SPH_BENCH_SPLATS", &[10_000, 100_000]) {
@@ -51,7 +51,7 @@ fn splats(c: &mut Criterion) {
             radius: 0.5 * sim.resolution().spacing,
             colouring: Colouring::Uniform(WATER),
         });
-        frame.objects = meshes.objects_of(&sim);
+        frame.objects = meshes.objects_of(&sim).unwrap();
         group.throughput(Throughput::Elements(n as u64));
         for (name, cull) in [("culled", true), ("all", false)] {
             renderer.cull_hidden = cull;

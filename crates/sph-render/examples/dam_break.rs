@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let gpu = Gpu::new()?;
     println!("drawing on {}", gpu.describe());
     let (width, height) = (480, 270);
-    let mut renderer = Renderer::new(gpu, width, height)?;
+    let mut renderer = Renderer::new(&gpu, width, height)?;
     let meshes = ColliderMeshes::new(&mut renderer, &sim.scene().colliders)?;
     let camera = Camera::frame_bounds(
         Vec3::ZERO,
@@ -37,9 +37,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 map: ColourMap::Viridis,
             },
         });
-        frame.objects = meshes.objects_of(&sim);
+        frame.objects = meshes.objects_of(&sim)?;
         gif.push(&renderer.render(&frame)?)?;
     }
+    gif.finish()?;
     let surface = reconstruct(
         sim.positions(),
         &SurfaceSettings::new(sim.resolution().spacing),
@@ -47,7 +48,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     surface.write_obj("dam_break.obj".as_ref())?;
     let mut frame = Frame::new(camera);
     frame.surface = Some(&surface);
-    frame.objects = meshes.objects_of(&sim);
+    frame.objects = meshes.objects_of(&sim)?;
     renderer
         .render(&frame)?
         .save_png("dam_break.png".as_ref())?;

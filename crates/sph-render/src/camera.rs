@@ -25,7 +25,7 @@ impl Camera {
     /// Looks from `eye` at `target` with y up, a 40° field of view and clip planes that keep
     /// everything within twice the viewing distance.
     pub fn look_at(eye: Vec3, target: Vec3) -> Self {
-        let distance = eye.distance(target).max(1e-3);
+        let distance = eye.distance(target);
         Self {
             eye,
             target,
@@ -37,7 +37,8 @@ impl Camera {
     }
 
     /// Frames the box `min..max` seen along `direction` (from the camera toward the box) in an
-    /// image of the given aspect ratio (width / height): the box's bounding sphere just fits.
+    /// image of the given aspect ratio (width / height): the box's bounding sphere just fits
+    /// (a box of zero size is framed as if it were a millimetre across).
     pub fn frame_bounds(min: Vec3, max: Vec3, direction: Vec3, aspect: f32) -> Result<Self> {
         if !(min.is_finite() && max.is_finite() && min.cmple(max).all()) {
             return Err(invalid(format!(
@@ -55,7 +56,8 @@ impl Camera {
             ))
         })?;
         let centre = (min + max) * 0.5;
-        let radius = ((max - min).length() * 0.5).max(1e-3);
+        let radius = (max - min).length() * 0.5;
+        let radius = if radius > 0.0 { radius } else { 1e-3 };
         let fov_y = 40f32.to_radians();
         let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
         let distance = radius / (fov_y.min(fov_x) * 0.5).sin();

@@ -16,7 +16,7 @@ const ROUND: u32 = 48;
 pub fn collider_mesh(shape: &Shape) -> Result<TriangleMesh> {
     let (positions, triangles) = match shape {
         Shape::Cuboid { half_extents } => Cuboid::new(*half_extents).to_trimesh(),
-        Shape::Ball { radius } => return Ok(ball(*radius)),
+        Shape::Ball { radius } => return ball(*radius),
         Shape::Capsule {
             half_height,
             radius,
@@ -30,21 +30,18 @@ pub fn collider_mesh(shape: &Shape) -> Result<TriangleMesh> {
             .to_trimesh(),
         Shape::TriMesh { vertices, indices } => (vertices.clone(), indices.clone()),
     };
-    Ok(TriangleMesh::flat(&positions, &triangles))
+    TriangleMesh::flat(&positions, &triangles)
 }
 
-fn ball(radius: f32) -> TriangleMesh {
+fn ball(radius: f32) -> Result<TriangleMesh> {
     let (positions, indices) = Ball::new(radius).to_trimesh(ROUND, ROUND / 2);
     let normals = positions.iter().map(|p| p.normalize_or(Vec3::Y)).collect();
-    TriangleMesh {
-        positions,
-        normals,
-        indices,
-    }
+    TriangleMesh::new(positions, normals, indices)
 }
 
 /// How a collider is drawn unless the caller says otherwise: containers show their far walls,
-/// triangle-mesh obstacles (a glass) are glass, other obstacles are solid.
+/// triangle-mesh obstacles are glass (the scenes' glasses are meshes; change the object's style
+/// for an opaque mesh), other obstacles are solid.
 pub fn default_style(collider: &Collider) -> MeshStyle {
     match (collider.side, &collider.shape) {
         (Side::Container, _) => MeshStyle::Container,
@@ -74,20 +71,25 @@ impl ColliderMeshes {
             .iter()
             .map(|c| collider_mesh(&c.shape))
             .collect::<Result<Vec<_>>>()?;
-        let entries = colliders
-            .iter()
-            .zip(&meshes)
-            .map(|(c, mesh)| {
-                let style = default_style(c);
-                (renderer.add_mesh(mesh), style, default_colour(style))
-            })
-            .collect();
+        let mut entries = Vec::with_capacity(colliders.len());
+        for (c, mesh) in colliders.iter().zip(&meshes) {
+            let style = default_style(c);
+            entries.push((renderer.add_mesh(mesh)?, style, default_colour(style)));
+        }
         Ok(Self { entries })
     }
 
-    /// The colliders as frame objects at `poses` (one per collider, in scene order).
-    pub fn objects(&self, poses: impl IntoIterator<Item = Pose>) -> Vec<Object> {
-        self.entries
+    /// The colliders as frame objects at `poses`, one per collider in scene order.
+    pub fn objects(&self, poses: &[Pose]) -> Result<Vec<Object>> {
+        if poses.len() != self.entries.len() {
+            return Err(invalid(format!(
+                "colliders: {} poses for {} colliders; give one per collider",
+                poses.len(),
+                self.entries.len()
+            )));
+        }
+        Ok(self
+            .entries
             .iter()
             .zip(poses)
             .map(|(&(mesh, style, colour), pose)| Object {
@@ -96,13 +98,15 @@ impl ColliderMeshes {
                 colour,
                 style,
             })
-            .collect()
+            .collect())
     }
 
-    /// The colliders of `simulation` where they are now.
-    pub fn objects_of(&self, simulation: &Simulation) -> Vec<Object> {
-        let poses =
-            (0..simulation.collider_count()).filter_map(|i| simulation.collider_pose(i).ok());
-        self.objects(poses)
+    /// The colliders of `simulation` where they are now (it must be the scene they came from).
+    pub fn objects_of(&self, simulation: &Simulation) -> Result<Vec<Object>> {
+        let poses = (0..simulation.collider_count())
+            .map(|i| simulation.collider_pose(i))
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .map_err(|e| invalid(format!("colliders: {e}")))?;
+        self.objects(&poses)
     }
 }

@@ -50,7 +50,8 @@ pub enum ValueRange {
 pub enum Colouring<'a> {
     /// Every particle the same sRGB colour.
     Uniform([u8; 3]),
-    /// One value per particle (speed, density, pressure, ...) through a colour map.
+    /// One value per particle (speed, density, pressure, ...) through a colour map; values
+    /// outside the range take the end colours, non-finite ones the low end.
     Mapped {
         /// One value per particle.
         values: &'a [f32],

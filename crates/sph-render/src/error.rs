@@ -30,9 +30,9 @@ pub enum RenderError {
         /// What the system reported.
         source: std::io::Error,
     },
-    /// Encoding a PNG or GIF failed.
-    #[error("encoding {format} failed: {message}")]
-    Encode {
+    /// Encoding or decoding a PNG or GIF failed.
+    #[error("{format} {message}")]
+    Codec {
         /// "PNG" or "GIF".
         format: &'static str,
         /// What the encoder reported.

@@ -2,7 +2,8 @@
 
 use crate::error::{RenderError, Result};
 
-/// An open wgpu device and queue, with what drew: share one between renderers.
+/// An open wgpu device and queue, with what drew: clone it to share it between renderers.
+#[derive(Clone)]
 pub struct Gpu {
     pub(crate) device: wgpu::Device,
     pub(crate) queue: wgpu::Queue,

@@ -41,14 +41,14 @@ impl Image {
         let file = File::open(path).map_err(|e| io_error(path, e))?;
         let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
         decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
-        let mut reader = decoder.read_info().map_err(png_error)?;
+        let mut reader = decoder.read_info().map_err(png_read_error)?;
         let size = reader
             .output_buffer_size()
-            .ok_or_else(|| png_error("image too large"))?;
+            .ok_or_else(|| png_read_error("image too large"))?;
         let mut buf = vec![0; size];
-        let info = reader.next_frame(&mut buf).map_err(png_error)?;
+        let info = reader.next_frame(&mut buf).map_err(png_read_error)?;
         if info.bit_depth != png::BitDepth::Eight || info.color_type != png::ColorType::Rgba {
-            return Err(png_error(format!(
+            return Err(png_read_error(format!(
                 "{}: expected 8-bit RGBA, got {:?} {:?}",
                 path.display(),
                 info.bit_depth,
@@ -61,6 +61,7 @@ impl Image {
 
     /// Writes a PNG with the metadata as text chunks.
     pub fn save_png(&self, path: &Path) -> Result<()> {
+        self.check()?;
         let file = File::create(path).map_err(|e| io_error(path, e))?;
         let mut encoder = png::Encoder::new(BufWriter::new(file), self.width, self.height);
         encoder.set_color(png::ColorType::Rgba);
@@ -76,29 +77,48 @@ impl Image {
         writer.finish().map_err(png_error)
     }
 
-    /// The RGBA bytes of pixel (x, y).
-    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+    /// The RGBA bytes of pixel (x, y), counted from the top left; None outside the image.
+    pub fn pixel(&self, x: u32, y: u32) -> Option<[u8; 4]> {
+        if x >= self.width || y >= self.height {
+            return None;
+        }
         let i = (y as usize * self.width as usize + x as usize) * 4;
-        [
-            self.rgba[i],
-            self.rgba[i + 1],
-            self.rgba[i + 2],
-            self.rgba[i + 3],
-        ]
+        self.rgba.get(i..i + 4)?.try_into().ok()
+    }
+
+    /// Fails unless the bytes match the size (the fields are public, so they can disagree).
+    fn check(&self) -> Result<()> {
+        let expected = self.width as usize * self.height as usize * 4;
+        if self.rgba.len() != expected {
+            return Err(invalid(format!(
+                "image: {}x{} needs {expected} RGBA bytes, it holds {}",
+                self.width,
+                self.height,
+                self.rgba.len()
+            )));
+        }
+        Ok(())
     }
 }
 
 fn png_error(e: impl std::fmt::Display) -> RenderError {
-    RenderError::Encode {
+    RenderError::Codec {
         format: "PNG",
-        message: e.to_string(),
+        message: format!("encoding: {e}"),
+    }
+}
+
+fn png_read_error(e: impl std::fmt::Display) -> RenderError {
+    RenderError::Codec {
+        format: "PNG",
+        message: format!("decoding: {e}"),
     }
 }
 
 fn gif_error(e: impl std::fmt::Display) -> RenderError {
-    RenderError::Encode {
+    RenderError::Codec {
         format: "GIF",
-        message: e.to_string(),
+        message: format!("encoding: {e}"),
     }
 }
 
@@ -112,15 +132,18 @@ pub struct GifWriter {
 
 impl GifWriter {
     /// Creates `path` for frames of `width × height` (at most 65535 each) shown at `fps` frames
-    /// per second (GIF delays are whole hundredths of a second, so 100/fps is rounded).
+    /// per second, in (0, 100] (GIF delays are whole hundredths of a second, so 100/fps is
+    /// rounded). Call [`GifWriter::finish`] to see errors of the last write.
     pub fn create(path: &Path, width: u32, height: u32, fps: f32) -> Result<Self> {
         let (Ok(w), Ok(h)) = (u16::try_from(width), u16::try_from(height)) else {
             return Err(invalid(format!(
                 "gif: frames are at most 65535x65535, got {width}x{height}"
             )));
         };
-        if !(fps.is_finite() && fps > 0.0 && fps <= 100.0) {
-            return Err(invalid(format!("gif: fps must be in (0, 100], got {fps}")));
+        if !(0.01..=100.0).contains(&fps) {
+            return Err(invalid(format!(
+                "gif: fps must be in [0.01, 100], got {fps}"
+            )));
         }
         let file = File::create(path).map_err(|e| io_error(path, e))?;
         let mut encoder = gif::Encoder::new(BufWriter::new(file), w, h, &[]).map_err(gif_error)?;
@@ -137,6 +160,7 @@ impl GifWriter {
 
     /// Appends a frame, quantised to 256 colours; it must have the writer's size.
     pub fn push(&mut self, image: &Image) -> Result<()> {
+        image.check()?;
         if image.width != u32::from(self.width) || image.height != u32::from(self.height) {
             return Err(invalid(format!(
                 "gif: frame is {}x{}, the animation is {}x{}",
@@ -147,5 +171,10 @@ impl GifWriter {
         let mut frame = gif::Frame::from_rgba_speed(self.width, self.height, &mut rgba, 10);
         frame.delay = self.delay;
         self.encoder.write_frame(&frame).map_err(gif_error)
+    }
+    /// Writes the trailer and flushes the file.
+    pub fn finish(self) -> Result<()> {
+        let mut file = self.encoder.into_inner().map_err(gif_error)?;
+        std::io::Write::flush(&mut file).map_err(gif_error)
     }
 }

@@ -14,7 +14,7 @@
 //! use sph_render::{Camera, Colouring, Frame, Gpu, Renderer, Splats, WATER};
 //! # fn main() -> sph_render::Result<()> {
 //! let positions = vec![glam::Vec3::ZERO, glam::Vec3::X * 0.02];
-//! let mut renderer = Renderer::new(Gpu::new()?, 640, 360)?;
+//! let mut renderer = Renderer::new(&Gpu::new()?, 640, 360)?;
 //! let camera = Camera::look_at(glam::Vec3::new(0.0, 0.05, 0.2), glam::Vec3::ZERO);
 //! let mut frame = Frame::new(camera);
 //! frame.splats = Some(Splats { positions: &positions, radius: 0.01, colouring: Colouring::Uniform(WATER) });

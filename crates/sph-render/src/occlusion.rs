@@ -89,13 +89,16 @@ impl Occlusion {
         let (px, py) = (proj.x_axis.x, proj.y_axis.y);
         let to_x = |slope: f32| (0.5 + 0.5 * px * slope) * self.width;
         let to_y = |slope: f32| (0.5 - 0.5 * py * slope) * self.height;
-        Some(Footprint {
+        let f = Footprint {
             min: Vec2::new(to_x(sx0), to_y(sy1)) - MARGIN,
             max: Vec2::new(to_x(sx1), to_y(sy0)) + MARGIN,
             centre: Vec2::new(to_x(c.x / depth), to_y(c.y / depth)),
             inner: 0.5 * px * self.width * r / depth - MARGIN,
             depth,
-        })
+        };
+        // Overflow at absurd distances: draw it rather than trust the bounds.
+        let finite = f.min.is_finite() && f.max.is_finite() && f.centre.is_finite();
+        (finite && f.inner.is_finite()).then_some(f)
     }
 
     fn off_screen(&self, f: &Footprint) -> bool {

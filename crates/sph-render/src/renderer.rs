@@ -12,28 +12,36 @@ use crate::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, globals, globals_layout};
 use crate::trimesh::TriangleMesh;
 use glam::{Mat4, Vec3};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Particles drawn as spheres of one radius.
 #[derive(Clone, Copy, Debug)]
 pub struct Splats<'a> {
     /// Centres in metres.
     pub positions: &'a [Vec3],
-    /// Sphere radius in metres (half the particle spacing fills space without gaps).
+    /// Sphere radius in metres (half the particle spacing makes neighbours touch).
     pub radius: f32,
     /// Their colours.
     pub colouring: Colouring<'a>,
 }
 
-/// A mesh uploaded once with [`Renderer::add_mesh`].
+/// A mesh uploaded once with [`Renderer::add_mesh`]; valid only with that renderer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct MeshId(usize);
+pub struct MeshId {
+    renderer: u64,
+    index: usize,
+}
+
+/// Tells renderers apart, so that a mesh id is never taken for another renderer's mesh.
+static RENDERERS: AtomicU64 = AtomicU64::new(0);
 
 /// An uploaded mesh placed in this frame.
 #[derive(Clone, Copy, Debug)]
 pub struct Object {
     /// Which mesh.
     pub mesh: MeshId,
-    /// Its model-to-world transform (rigid).
+    /// Its model-to-world transform; rigid (rotation and translation only: normals are turned
+    /// by its upper 3×3 as it is).
     pub pose: Mat4,
     /// sRGB colour and opacity (opacity matters for glass only).
     pub colour: [u8; 4],
@@ -48,8 +56,10 @@ pub struct Frame<'a> {
     pub camera: Camera,
     /// The particles, if drawn as splats.
     pub splats: Option<Splats<'a>>,
-    /// A reconstructed fluid surface, drawn as water.
+    /// A reconstructed fluid surface, drawn opaque in `surface_colour`.
     pub surface: Option<&'a TriangleMesh>,
+    /// Colour of the surface, sRGB.
+    pub surface_colour: [u8; 3],
     /// Colliders and other meshes.
     pub objects: Vec<Object>,
     /// Background colour, sRGB.
@@ -63,17 +73,16 @@ impl<'a> Frame<'a> {
             camera,
             splats: None,
             surface: None,
+            surface_colour: [60, 130, 215],
             objects: Vec::new(),
             background: [222, 228, 236],
         }
     }
 }
 
-/// Colour of a reconstructed surface, sRGB.
-const SURFACE_COLOUR: [u8; 3] = [60, 130, 215];
-
 /// Renders [`Frame`]s of a fixed size to RGBA images.
 pub struct Renderer {
+    id: u64,
     gpu: Gpu,
     width: u32,
     height: u32,
@@ -89,7 +98,8 @@ pub struct Renderer {
     uploaded: Vec<GpuMesh>,
     surface: GpuMesh,
     occlusion: Occlusion,
-    /// Direction toward the light, world space.
+    /// Direction toward the light in world space (any finite non-zero length; it is
+    /// normalised), a light at infinity.
     pub light: Vec3,
     /// Leave out splats that cannot be seen (hidden behind nearer ones, or off screen) before
     /// drawing. The image is the same; on by default on software adapters, where it makes dense
@@ -98,12 +108,24 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// A renderer of `width × height` images on `gpu` (each side 1 to the adapter's limit).
-    pub fn new(gpu: Gpu, width: u32, height: u32) -> Result<Self> {
-        let max = gpu.device.limits().max_texture_dimension_2d;
+    /// A renderer of `width × height` images on `gpu` (each side 1 to the adapter's limit);
+    /// renderers on one `Gpu` share its device.
+    pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Self> {
+        let gpu = gpu.clone();
+        let limits = gpu.device.limits();
+        let max = limits.max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(invalid(format!(
                 "renderer: image size {width}x{height}: each side must be in 1..={max}"
+            )));
+        }
+        let padded_row = (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let readback_size = u64::from(padded_row) * u64::from(height);
+        if readback_size > limits.max_buffer_size {
+            return Err(invalid(format!(
+                "renderer: a {width}x{height} image needs a {readback_size}-byte readback buffer; \
+                 this adapter allows {}",
+                limits.max_buffer_size
             )));
         }
         let device = &gpu.device;
@@ -114,10 +136,9 @@ impl Renderer {
         };
         let colour = target(device, extent, COLOUR_FORMAT, wgpu::TextureUsages::COPY_SRC);
         let depth = target(device, extent, DEPTH_FORMAT, wgpu::TextureUsages::empty());
-        let padded_row = (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: u64::from(padded_row) * u64::from(height),
+            size: readback_size,
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
@@ -137,6 +158,7 @@ impl Renderer {
             }],
         });
         Ok(Self {
+            id: RENDERERS.fetch_add(1, Ordering::Relaxed),
             splats: SplatPipeline::new(device, &layout, gpu.early_depth_test()),
             meshes: MeshPipeline::new(device, &layout),
             surface: GpuMesh::new(device),
@@ -167,25 +189,32 @@ impl Renderer {
         (self.width, self.height)
     }
 
-    /// Uploads a mesh once (a collider, say) to place in any number of frames.
-    pub fn add_mesh(&mut self, mesh: &TriangleMesh) -> MeshId {
+    /// Uploads a mesh once (a collider, say) to place in any number of frames; fails if it
+    /// exceeds the adapter's buffer size.
+    pub fn add_mesh(&mut self, mesh: &TriangleMesh) -> Result<MeshId> {
         let mut gpu_mesh = GpuMesh::new(&self.gpu.device);
-        gpu_mesh.upload(&self.gpu.device, &self.gpu.queue, mesh);
+        gpu_mesh.upload(&self.gpu.device, &self.gpu.queue, mesh)?;
         self.uploaded.push(gpu_mesh);
-        MeshId(self.uploaded.len() - 1)
+        Ok(MeshId {
+            renderer: self.id,
+            index: self.uploaded.len() - 1,
+        })
     }
 
-    /// Draws `frame` and reads the image back. Fails, drawing nothing, on an invalid camera,
-    /// radius, colouring, unknown mesh or non-finite particle position.
+    /// Draws `frame` and reads the image back. Fails, drawing nothing, on an invalid camera or
+    /// light, splat radius, colouring, non-finite particle position, a mesh of another renderer,
+    /// or more data than the adapter's buffers hold.
     pub fn render(&mut self, frame: &Frame<'_>) -> Result<Image> {
         frame.camera.validate()?;
-        if let Some(o) = frame
-            .objects
-            .iter()
-            .find(|o| o.mesh.0 >= self.uploaded.len())
-        {
+        if !(self.light.is_finite() && self.light.length_squared() > 0.0) {
             return Err(invalid(format!(
-                "frame: mesh {:?} was not added to this renderer",
+                "renderer: light must be a finite non-zero direction, got {}",
+                self.light
+            )));
+        }
+        if let Some(o) = frame.objects.iter().find(|o| o.mesh.renderer != self.id) {
+            return Err(invalid(format!(
+                "frame: mesh {:?} was added to another renderer",
                 o.mesh
             )));
         }
@@ -196,9 +225,9 @@ impl Renderer {
         let radius = self.upload_splats(frame.splats.as_ref(), view, proj, frame.camera.near)?;
         if let Some(surface) = frame.surface {
             self.surface
-                .upload(&self.gpu.device, &self.gpu.queue, surface);
+                .upload(&self.gpu.device, &self.gpu.queue, surface)?;
         }
-        let g = globals(view, proj, self.light, radius);
+        let g = globals(view, proj, self.light, radius, frame.camera.near);
         self.gpu
             .queue
             .write_buffer(&self.globals, 0, bytemuck::cast_slice(&g));
@@ -231,7 +260,7 @@ impl Renderer {
         near: f32,
     ) -> Result<f32> {
         let Some(s) = splats else {
-            self.splats.upload(&self.gpu.device, &self.gpu.queue, &[]);
+            self.splats.upload(&self.gpu.device, &self.gpu.queue, &[])?;
             return Ok(0.0);
         };
         if !(s.radius.is_finite() && s.radius > 0.0) {
@@ -239,6 +268,9 @@ impl Renderer {
                 "splats: radius must be finite and > 0 metres, got {}",
                 s.radius
             )));
+        }
+        if u32::try_from(s.positions.len()).is_err() {
+            return Err(invalid("splats: at most 2^32 - 1 particles per frame"));
         }
         if let Some(i) = s.positions.par_iter().position_first(|p| !p.is_finite()) {
             return Err(invalid(format!(
@@ -276,7 +308,7 @@ impl Renderer {
             })
             .collect();
         self.splats
-            .upload(&self.gpu.device, &self.gpu.queue, &words);
+            .upload(&self.gpu.device, &self.gpu.queue, &words)?;
         Ok(s.radius)
     }
 
@@ -366,17 +398,16 @@ impl Renderer {
             .map_err(|e| RenderError::Device(format!("readback never completed: {e}")))?
             .map_err(|e| RenderError::Device(format!("mapping the readback buffer: {e}")))?;
         let row = self.width as usize * 4;
-        let mut rgba = Vec::with_capacity(row * self.height as usize);
-        {
-            let mapped = slice
-                .get_mapped_range()
-                .map_err(|e| RenderError::Device(format!("reading the readback buffer: {e}")))?;
+        let rgba = slice.get_mapped_range().map(|mapped| {
+            let mut rgba = Vec::with_capacity(row * self.height as usize);
             for chunk in mapped.chunks(self.padded_row as usize) {
                 rgba.extend_from_slice(&chunk[..row]);
             }
-        }
+            rgba
+        });
+        // Unmapped whatever happened, so that the next frame can copy into it.
         self.readback.unmap();
-        Ok(rgba)
+        rgba.map_err(|e| RenderError::Device(format!("reading the readback buffer: {e}")))
     }
 }
 
@@ -389,14 +420,14 @@ fn mesh_draws<'m>(
         .objects
         .iter()
         .map(|o| MeshDraw {
-            mesh: &uploaded[o.mesh.0],
+            mesh: &uploaded[o.mesh.index],
             model: o.pose,
             colour: linear(o.colour),
             style: o.style,
         })
         .collect();
     if frame.surface.is_some() {
-        let [r, g, b] = SURFACE_COLOUR;
+        let [r, g, b] = frame.surface_colour;
         draws.push(MeshDraw {
             mesh: surface,
             model: Mat4::IDENTITY,

@@ -1,6 +1,6 @@
 //! Indexed triangle meshes with vertex normals: measures, and export to OBJ and PLY.
 
-use crate::error::{Result, io_error};
+use crate::error::{Result, invalid, io_error};
 use glam::Vec3;
 use std::collections::HashMap;
 use std::fs::File;
@@ -8,31 +8,100 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 /// Triangles over shared vertices, counter-clockwise seen from outside, positions in metres and
-/// unit normals per vertex.
+/// unit normals per vertex. Always valid: every constructor checks.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriangleMesh {
-    /// Vertex positions.
-    pub positions: Vec<Vec3>,
-    /// One unit normal per vertex, pointing out of the enclosed volume.
-    pub normals: Vec<Vec3>,
-    /// Triangles as triples of vertex indices.
-    pub indices: Vec<[u32; 3]>,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    indices: Vec<[u32; 3]>,
 }
 
 impl TriangleMesh {
+    /// A mesh from its parts: one finite unit normal per finite position, every index in range,
+    /// at most 2³² − 1 vertices.
+    pub fn new(positions: Vec<Vec3>, normals: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Result<Self> {
+        if normals.len() != positions.len() {
+            return Err(invalid(format!(
+                "mesh: {} normals for {} positions; give one per vertex",
+                normals.len(),
+                positions.len()
+            )));
+        }
+        if u32::try_from(positions.len()).is_err() {
+            return Err(invalid("mesh: at most 2^32 - 1 vertices"));
+        }
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(invalid(format!(
+                "mesh: position {i} is not finite ({})",
+                positions[i]
+            )));
+        }
+        if let Some(i) = normals.iter().position(|n| !n.is_normalized()) {
+            return Err(invalid(format!(
+                "mesh: normal {i} is not a unit vector ({})",
+                normals[i]
+            )));
+        }
+        check_indices(&indices, positions.len())?;
+        Ok(Self {
+            positions,
+            normals,
+            indices,
+        })
+    }
+
+    /// Assembles what the surface extraction made; it upholds the invariants itself.
+    pub(crate) fn from_parts(
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        indices: Vec<[u32; 3]>,
+    ) -> Self {
+        Self {
+            positions,
+            normals,
+            indices,
+        }
+    }
+
     /// A mesh with one vertex per triangle corner and each triangle's own normal (flat shading),
-    /// from positions and triangles as parry's `to_trimesh` gives them.
-    pub fn flat(positions: &[Vec3], triangles: &[[u32; 3]]) -> Self {
+    /// from positions and triangles as parry's `to_trimesh` gives them; degenerate triangles
+    /// are dropped.
+    pub fn flat(positions: &[Vec3], triangles: &[[u32; 3]]) -> Result<Self> {
+        check_indices(triangles, positions.len())?;
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(invalid(format!(
+                "mesh: position {i} is not finite ({})",
+                positions[i]
+            )));
+        }
         let mut mesh = Self::default();
         for t in triangles {
             let [a, b, c] = t.map(|i| positions[i as usize]);
-            let n = (b - a).cross(c - a).normalize_or_zero();
-            let base = mesh.positions.len() as u32;
+            let Some(n) = (b - a).cross(c - a).try_normalize() else {
+                continue;
+            };
+            let base = u32::try_from(mesh.positions.len())
+                .map_err(|_| invalid("mesh: at most 2^32 - 1 vertices"))?;
             mesh.positions.extend([a, b, c]);
             mesh.normals.extend([n; 3]);
             mesh.indices.push([base, base + 1, base + 2]);
         }
-        mesh
+        Ok(mesh)
+    }
+
+    /// Vertex positions in metres.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// One unit normal per vertex, pointing out of the enclosed volume.
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+
+    /// Triangles as triples of vertex indices.
+    pub fn indices(&self) -> &[[u32; 3]] {
+        &self.indices
     }
 
     /// Whether it has no triangles.
@@ -140,4 +209,17 @@ fn write_file(
     body(&mut w)
         .and_then(|()| w.flush())
         .map_err(|e| io_error(path, e))
+}
+
+fn check_indices(indices: &[[u32; 3]], vertices: usize) -> Result<()> {
+    match indices
+        .iter()
+        .position(|t| t.iter().any(|&i| i as usize >= vertices))
+    {
+        Some(i) => Err(invalid(format!(
+            "mesh: triangle {i} {:?} refers past the {vertices} vertices",
+            indices[i]
+        ))),
+        None => Ok(()),
+    }
 }

@@ -9,7 +9,7 @@ use sph_core::boundary::{Collider, Shape, Side, glass_mesh};
 use sph_render::surface::{SurfaceSettings, reconstruct};
 use sph_render::{
     Camera, ColliderMeshes, ColourMap, Colouring, Frame, GifWriter, Gpu, Image, Renderer, Splats,
-    ValueRange, WATER,
+    TriangleMesh, ValueRange, WATER,
 };
 
 const W: u32 = 320;
@@ -19,7 +19,7 @@ const D: f32 = 0.01;
 fn renderer() -> Renderer {
     let gpu = Gpu::new().expect("render tests need an adapter (CI installs lavapipe)");
     eprintln!("drawing on {}", gpu.describe());
-    Renderer::new(gpu, W, H).unwrap()
+    Renderer::new(&gpu, W, H).unwrap()
 }
 
 fn tank_scene() -> Vec<Collider> {
@@ -60,7 +60,8 @@ fn splats_in_a_tank_with_a_ball_match_the_golden() {
         radius: 0.5 * D,
         colouring: Colouring::Uniform(WATER),
     });
-    frame.objects = meshes.objects(colliders.iter().map(Collider::pose));
+    let poses: Vec<_> = colliders.iter().map(Collider::pose).collect();
+    frame.objects = meshes.objects(&poses).unwrap();
     let image = r.render(&frame).unwrap();
     assert_golden("splats_in_tank", &image, &TOLERANCE);
 }
@@ -109,7 +110,7 @@ fn a_surface_in_a_glass_matches_the_golden() {
     .unwrap();
     let mut frame = Frame::new(camera);
     frame.surface = Some(&surface);
-    frame.objects = meshes.objects([glass.pose()]);
+    frame.objects = meshes.objects(&[glass.pose()]).unwrap();
     assert_golden("surface_in_glass", &r.render(&frame).unwrap(), &TOLERANCE);
 }
 
@@ -144,7 +145,10 @@ fn splats_intersect_by_their_true_depth() {
         let pixels_per_metre = H as f32 / (2.0 * (camera.fov_y * 0.5).tan());
         let left = (W as f32 / 2.0 - 0.5 * radius * pixels_per_metre) as u32;
         let right = (W as f32 / 2.0 + 0.5 * radius * pixels_per_metre) as u32;
-        let (l, rt) = (image.pixel(left, H / 2), image.pixel(right, H / 2));
+        let (l, rt) = (
+            image.pixel(left, H / 2).unwrap(),
+            image.pixel(right, H / 2).unwrap(),
+        );
         // Viridis runs from purple (value 0, red here) to yellow (value 1, blue here).
         assert!(l[2] > l[1], "left pixel {l:?} should be the purple sphere");
         assert!(
@@ -154,32 +158,152 @@ fn splats_intersect_by_their_true_depth() {
     }
 }
 
+/// The culling must be invisible: a dense block seen whole, from so close that the near plane
+/// cuts it, partly off screen, and so far that splats are a pixel or two.
 #[test]
 fn leaving_out_hidden_splats_changes_no_pixel() {
     let mut r = renderer();
+    assert_eq!(
+        r.cull_hidden,
+        r.gpu().is_software(),
+        "culling is on by default only on CPUs"
+    );
     let positions = block(Vec3::splat(0.005), [30, 20, 20], D);
     let speed: Vec<f32> = positions.iter().map(|p| p.length()).collect();
-    let mut frame = Frame::new(tank_camera());
+    let centre = Vec3::new(0.15, 0.1, 0.1);
+    let cameras = [
+        ("whole", tank_camera()),
+        (
+            "near plane cuts it",
+            Camera {
+                near: 0.08,
+                ..Camera::look_at(centre + Vec3::new(0.05, 0.04, 0.2), centre)
+            },
+        ),
+        (
+            "partly off screen",
+            Camera::look_at(Vec3::new(0.35, 0.25, 0.45), Vec3::new(0.3, 0.15, 0.0)),
+        ),
+        (
+            "splats of a pixel",
+            Camera::look_at(centre + Vec3::new(1.5, 1.0, 4.0), centre),
+        ),
+    ];
+    for (name, camera) in cameras {
+        let mut frame = Frame::new(camera);
+        frame.splats = Some(Splats {
+            positions: &positions,
+            radius: 0.5 * D,
+            colouring: Colouring::Mapped {
+                values: &speed,
+                range: ValueRange::Data,
+                map: ColourMap::Turbo,
+            },
+        });
+        r.cull_hidden = true;
+        let culled = r.render(&frame).unwrap();
+        r.cull_hidden = false;
+        let all = r.render(&frame).unwrap();
+        let differing = culled
+            .rgba
+            .iter()
+            .zip(&all.rgba)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differing, 0, "{name}: culling changed {differing} bytes");
+        let drawn = all.rgba.chunks(4).filter(|p| *p != &all.rgba[..4]).count();
+        assert!(drawn > 20, "{name}: only {drawn} pixels show fluid");
+    }
+}
+
+/// Rows of a 97-pixel image (388 bytes) are padded to 512 in the readback buffer: a sphere at
+/// the centre must come back centred and round, not sheared.
+#[test]
+fn odd_widths_read_back_unsheared() {
+    let gpu = Gpu::new().unwrap();
+    let (w, h) = (97, 61);
+    let mut r = Renderer::new(&gpu, w, h).unwrap();
+    let mut frame = Frame::new(Camera::look_at(Vec3::new(0.0, 0.0, 1.0), Vec3::ZERO));
+    let centre = [Vec3::ZERO];
     frame.splats = Some(Splats {
-        positions: &positions,
-        radius: 0.5 * D,
-        colouring: Colouring::Mapped {
-            values: &speed,
-            range: ValueRange::Data,
-            map: ColourMap::Turbo,
-        },
+        positions: &centre,
+        radius: 0.1,
+        colouring: Colouring::Uniform(WATER),
     });
-    r.cull_hidden = true;
-    let culled = r.render(&frame).unwrap();
-    r.cull_hidden = false;
-    let all = r.render(&frame).unwrap();
-    let differing = culled
-        .rgba
-        .iter()
-        .zip(&all.rgba)
-        .filter(|(a, b)| a != b)
-        .count();
-    assert_eq!(differing, 0, "culling changed {differing} bytes");
+    let image = r.render(&frame).unwrap();
+    let background = image.pixel(0, 0).unwrap();
+    let covered = |x: u32, y: u32| image.pixel(x, y).unwrap() != background;
+    for y in 0..h {
+        let row: Vec<u32> = (0..w).filter(|&x| covered(x, y)).collect();
+        if let (Some(first), Some(last)) = (row.first(), row.last()) {
+            assert!(
+                (first + last).abs_diff(w - 1) <= 1,
+                "row {y}: {first}..{last} is off centre"
+            );
+        }
+    }
+    let rows: Vec<u32> = (0..h).filter(|&y| covered(w / 2, y)).collect();
+    let (top, bottom) = (rows[0], rows[rows.len() - 1]);
+    assert!(
+        (top + bottom).abs_diff(h - 1) <= 1,
+        "column spans {top}..{bottom}"
+    );
+}
+
+#[test]
+fn bad_sizes_meshes_and_lights_are_refused() {
+    let gpu = Gpu::new().unwrap();
+    for (w, h) in [(0, 10), (10, 0), (1 << 20, 10)] {
+        let err = Renderer::new(&gpu, w, h).err().unwrap().to_string();
+        assert!(err.contains("each side must be in 1..="), "{w}x{h}: {err}");
+    }
+    let mut a = Renderer::new(&gpu, W, H).unwrap();
+    let mut b = Renderer::new(&gpu, W, H).unwrap();
+    let colliders = tank_scene();
+    let meshes = ColliderMeshes::new(&mut a, &colliders).unwrap();
+    let err = meshes
+        .objects(&[colliders[0].pose()])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("1 poses for 2 colliders"), "{err}");
+    let poses: Vec<_> = colliders.iter().map(Collider::pose).collect();
+    let mut frame = Frame::new(tank_camera());
+    frame.objects = meshes.objects(&poses).unwrap();
+    a.render(&frame).unwrap();
+    let err = b.render(&frame).unwrap_err().to_string();
+    assert!(err.contains("another renderer"), "{err}");
+    b.light = Vec3::ZERO;
+    let err = b
+        .render(&Frame::new(tank_camera()))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("light"), "{err}");
+
+    let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+    let n = vec![Vec3::Z; 3];
+    let bad = [
+        TriangleMesh::new(p.clone(), n[..2].to_vec(), vec![[0, 1, 2]]),
+        TriangleMesh::new(p.clone(), n.clone(), vec![[0, 1, 3]]),
+        TriangleMesh::new(
+            vec![Vec3::NAN, Vec3::X, Vec3::Y],
+            n.clone(),
+            vec![[0, 1, 2]],
+        ),
+        TriangleMesh::new(p.clone(), vec![Vec3::Z * 2.0; 3], vec![[0, 1, 2]]),
+        TriangleMesh::flat(&p, &[[0, 1, 7]]),
+    ];
+    let expected = [
+        "2 normals for 3 positions",
+        "triangle 0",
+        "position 0",
+        "normal 0",
+        "triangle 0",
+    ];
+    for (result, words) in bad.into_iter().zip(expected) {
+        let err = result.unwrap_err().to_string();
+        assert!(err.contains(words), "{err}");
+    }
+    assert!(TriangleMesh::new(p, n, vec![[0, 1, 2]]).is_ok());
 }
 
 #[test]
@@ -195,7 +319,7 @@ fn the_container_shows_its_far_walls_and_hides_none_of_the_fluid() {
         colouring: Colouring::Uniform([255, 0, 0]),
     });
     let bare = r.render(&frame).unwrap();
-    frame.objects = meshes.objects([colliders[0].pose()]);
+    frame.objects = meshes.objects(&[colliders[0].pose()]).unwrap();
     let in_tank = r.render(&frame).unwrap();
     let red = |img: &Image| {
         img.rgba
@@ -293,7 +417,7 @@ fn images_record_the_adapter_and_save_as_png_and_gif() {
             assert_eq!(Image::load_png(&png).unwrap().rgba, image.rgba);
         }
     }
-    drop(gif);
+    gif.finish().unwrap();
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
     let mut decoder = options
@@ -313,6 +437,21 @@ fn images_record_the_adapter_and_save_as_png_and_gif() {
             .to_string()
             .contains("8x8")
     );
+    let mut torn = small.clone();
+    torn.rgba.pop();
+    let err = torn
+        .save_png(&dir.join("torn.png"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("it holds 255"), "{err}");
+    for fps in [0.0, -1.0, f32::NAN, 500.0] {
+        let err = GifWriter::create(&dir.join("x.gif"), W, H, fps)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(err.contains("fps"), "{err}");
+    }
+    assert!(small.pixel(8, 0).is_none() && small.pixel(7, 7).is_some());
     std::fs::remove_dir_all(dir).unwrap();
 }
 

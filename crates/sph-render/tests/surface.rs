@@ -36,8 +36,8 @@ fn assert_near(what: &str, actual: f64, expected: f64, rel: f64) {
 }
 
 fn assert_unit_normals(mesh: &TriangleMesh) {
-    assert_eq!(mesh.normals.len(), mesh.positions.len());
-    for (i, n) in mesh.normals.iter().enumerate() {
+    assert_eq!(mesh.normals().len(), mesh.positions().len());
+    for (i, n) in mesh.normals().iter().enumerate() {
         assert!(
             n.is_finite() && (n.length() - 1.0).abs() < 1e-4,
             "normal {i} is {n}"
@@ -77,7 +77,7 @@ fn normals_of_a_ball_point_away_from_its_centre() {
     let particles = ball(0.08);
     let centre = particles.iter().copied().sum::<Vec3>() / particles.len() as f32;
     let mesh = reconstruct(&particles, &SurfaceSettings::new(D)).unwrap();
-    for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+    for (p, n) in mesh.positions().iter().zip(mesh.normals()) {
         let radial = (*p - centre).normalize();
         assert!(n.dot(radial) > 0.9, "normal {n} at {p} is not radial");
     }
@@ -93,9 +93,9 @@ fn a_slab_has_a_flat_top_at_half_a_spacing_above_its_last_layer() {
     let top = 5.0 * D;
     let inner = |p: &Vec3| p.x > 0.05 && p.x < 0.34 && p.z > 0.05 && p.z < 0.34;
     let heights: Vec<f32> = mesh
-        .positions
+        .positions()
         .iter()
-        .zip(&mesh.normals)
+        .zip(mesh.normals())
         .filter(|(p, _)| inner(p) && p.y > top - D)
         .map(|(p, n)| {
             assert!(n.y > 0.999, "top normal {n} at {p} is not vertical");
@@ -161,7 +161,7 @@ fn the_same_particles_give_the_same_mesh_on_one_thread_and_on_two() {
 #[test]
 fn no_particles_give_an_empty_mesh() {
     let mesh = reconstruct(&[], &SurfaceSettings::new(D)).unwrap();
-    assert!(mesh.is_empty() && mesh.positions.is_empty());
+    assert!(mesh.is_empty() && mesh.positions().is_empty());
 }
 
 #[test]
@@ -208,11 +208,63 @@ fn bad_settings_and_positions_are_refused_with_the_field_named() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("position 0"), "{err}");
-    let far = [Vec3::ZERO, Vec3::new(1e4, 0.0, 0.0)];
+    let wide = [Vec3::new(-3e3, 0.0, 0.0), Vec3::new(3e3, 0.0, 0.0)];
+    let err = reconstruct(&wide, &SurfaceSettings::new(D))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("more than 2^20 cells"), "{err}");
+    let far = [Vec3::new(1e5, 0.0, 0.0)];
     let err = reconstruct(&far, &SurfaceSettings::new(D))
         .unwrap_err()
         .to_string();
-    assert!(err.contains("raise cell_size"), "{err}");
+    assert!(err.contains("nearer the origin"), "{err}");
+    let wide_kernel = SurfaceSettings {
+        kernel_radius: 65.0 * 0.5 * D,
+        ..SurfaceSettings::new(D)
+    };
+    let err = reconstruct(&p, &wide_kernel).unwrap_err().to_string();
+    assert!(err.contains("more than 64 cells"), "{err}");
+}
+
+/// The volume enclosed by `mesh` after undoing `x ↦ x·scale + shift`, in f64.
+fn volume_undone(mesh: &TriangleMesh, scale: f32, shift: Vec3) -> f64 {
+    let undo = |i: u32| ((mesh.positions()[i as usize] - shift) / scale).as_dvec3();
+    mesh.indices()
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(undo);
+            a.dot(b.cross(c)) / 6.0
+        })
+        .sum()
+}
+
+/// The field is scale-free: a ball of particles a million times smaller or a thousand times
+/// larger, or hundreds of metres from the origin, gives the same mesh scaled or moved.
+#[test]
+fn the_surface_does_not_depend_on_the_length_scale_or_the_origin() {
+    let particles = ball(0.05);
+    let reference = reconstruct(&particles, &SurfaceSettings::new(D)).unwrap();
+    let cases = [
+        (1e-6f32, Vec3::ZERO),
+        (1e3, Vec3::ZERO),
+        (1.0, Vec3::new(300.0, -200.0, 50.0)),
+    ];
+    for (scale, shift) in cases {
+        let moved: Vec<Vec3> = particles.iter().map(|p| *p * scale + shift).collect();
+        let mesh = reconstruct(&moved, &SurfaceSettings::new(D * scale)).unwrap();
+        let case = format!("scale {scale}, shift {shift}");
+        assert_eq!(mesh.open_edges(), 0, "{case}: holes");
+        assert_unit_normals(&mesh);
+        // Rounding may flip a corner that sits within an ulp of the level: a few triangles.
+        let (n, n0) = (
+            mesh.indices().len() as f64,
+            reference.indices().len() as f64,
+        );
+        assert_near(&format!("{case}: triangles"), n, n0, 0.01);
+        // Vertex rounding at 360 m is 360 m × 6e-8 = 2e-5 m, 0.4 % of a cell.
+        let volume = volume_undone(&mesh, scale, shift);
+        assert_near(&format!("{case}: volume"), volume, reference.volume(), 2e-3);
+    }
 }
 
 #[test]
@@ -224,11 +276,11 @@ fn obj_and_ply_files_hold_the_mesh() {
     mesh.write_obj(&obj).unwrap();
     let text = std::fs::read_to_string(&obj).unwrap();
     let count = |prefix: &str| text.lines().filter(|l| l.starts_with(prefix)).count();
-    assert_eq!(count("v "), mesh.positions.len());
-    assert_eq!(count("vn "), mesh.normals.len());
-    assert_eq!(count("f "), mesh.indices.len());
+    assert_eq!(count("v "), mesh.positions().len());
+    assert_eq!(count("vn "), mesh.normals().len());
+    assert_eq!(count("f "), mesh.indices().len());
     let first_face = text.lines().find(|l| l.starts_with("f ")).unwrap();
-    let [a, b, c] = mesh.indices[0].map(|i| i + 1);
+    let [a, b, c] = mesh.indices()[0].map(|i| i + 1);
     assert_eq!(first_face, format!("f {a}//{a} {b}//{b} {c}//{c}"));
 
     let ply = dir.join("ball.ply");
@@ -237,13 +289,13 @@ fn obj_and_ply_files_hold_the_mesh() {
     let end = b"end_header\n";
     let body = bytes.windows(end.len()).position(|w| w == end).unwrap() + end.len();
     let header = std::str::from_utf8(&bytes[..body]).unwrap();
-    assert!(header.contains(&format!("element vertex {}", mesh.positions.len())));
-    assert!(header.contains(&format!("element face {}", mesh.indices.len())));
+    assert!(header.contains(&format!("element vertex {}", mesh.positions().len())));
+    assert!(header.contains(&format!("element face {}", mesh.indices().len())));
     assert_eq!(
         bytes.len() - body,
-        mesh.positions.len() * 24 + mesh.indices.len() * 13
+        mesh.positions().len() * 24 + mesh.indices().len() * 13
     );
     let x0 = f32::from_le_bytes(bytes[body..body + 4].try_into().unwrap());
-    assert_eq!(x0, mesh.positions[0].x);
+    assert_eq!(x0, mesh.positions()[0].x);
     std::fs::remove_dir_all(dir).unwrap();
 }

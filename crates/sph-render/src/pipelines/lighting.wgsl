@@ -5,7 +5,7 @@ struct Globals {
     proj: mat4x4<f32>,
     // Direction toward the light, in view space (w unused).
     light: vec4<f32>,
-    // x: splat radius in metres.
+    // x: splat radius in metres; y: near clip distance in metres (slightly beyond it).
     params: vec4<f32>,
 };
 
@@ -17,7 +17,9 @@ fn shade(albedo: vec3<f32>, n: vec3<f32>, to_eye: vec3<f32>) -> vec3<f32> {
     let l = normalize(globals.light.xyz);
     let diffuse = max(dot(n, l), 0.0);
     let ambient = 0.3 + 0.15 * n.y;
-    let half_way = normalize(l + to_eye);
+    // Safe where the view ray points straight at the light and l + to_eye vanishes.
+    let sum = l + to_eye;
+    let half_way = sum * inverseSqrt(max(dot(sum, sum), 1e-12));
     let specular = pow(max(dot(n, half_way), 0.0), 48.0) * 0.35;
     return albedo * (ambient + 0.7 * diffuse) + vec3<f32>(specular);
 }

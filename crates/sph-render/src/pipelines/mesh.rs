@@ -1,6 +1,7 @@
 //! Lit triangle meshes in four looks: opaque, the inside of a container, glass, and water.
 
 use super::{COLOUR_FORMAT, DEPTH_FORMAT, GrowableBuffer, shader, uniform_layout};
+use crate::error::{Result, invalid};
 use crate::trimesh::TriangleMesh;
 use glam::Mat4;
 
@@ -41,16 +42,23 @@ impl GpuMesh {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         mesh: &TriangleMesh,
-    ) {
-        let mut vertices = Vec::with_capacity(mesh.positions.len() * VERTEX_FLOATS);
-        for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+    ) -> Result<()> {
+        let index_count = u32::try_from(mesh.indices().len() * 3)
+            .map_err(|_| invalid("mesh: at most 2^32 - 1 triangle corners can be drawn"))?;
+        // Checked before either buffer changes, so a mesh too large leaves the old one.
+        self.vertices
+            .check(device, mesh.positions().len() * VERTEX_FLOATS * 4)?;
+        self.indices.check(device, mesh.indices().len() * 12)?;
+        let mut vertices = Vec::with_capacity(mesh.positions().len() * VERTEX_FLOATS);
+        for (p, n) in mesh.positions().iter().zip(mesh.normals()) {
             vertices.extend_from_slice(&[p.x, p.y, p.z, n.x, n.y, n.z]);
         }
         self.vertices
-            .write(device, queue, bytemuck::cast_slice(&vertices));
+            .write(device, queue, bytemuck::cast_slice(&vertices))?;
         self.indices
-            .write(device, queue, bytemuck::cast_slice(&mesh.indices));
-        self.index_count = (mesh.indices.len() * 3) as u32;
+            .write(device, queue, bytemuck::cast_slice(mesh.indices()))?;
+        self.index_count = index_count;
+        Ok(())
     }
 }
 

@@ -3,6 +3,7 @@
 pub(crate) mod mesh;
 pub(crate) mod splat;
 
+use crate::error::{Result, invalid};
 use glam::{Mat4, Vec3};
 
 /// Formats of the offscreen targets.
@@ -13,13 +14,20 @@ pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 const LIGHTING: &str = include_str!("lighting.wgsl");
 
 /// The per-frame uniforms (`Globals` in lighting.wgsl).
-pub(crate) fn globals(view: Mat4, proj: Mat4, light_world: Vec3, splat_radius: f32) -> [f32; 40] {
+pub(crate) fn globals(
+    view: Mat4,
+    proj: Mat4,
+    light_world: Vec3,
+    splat_radius: f32,
+    near: f32,
+) -> [f32; 40] {
     let light = view.transform_vector3(light_world).normalize_or_zero();
     let mut g = [0.0; 40];
     g[..16].copy_from_slice(&view.to_cols_array());
     g[16..32].copy_from_slice(&proj.to_cols_array());
     g[32..35].copy_from_slice(&light.to_array());
     g[36] = splat_radius;
+    g[37] = near * (1.0 + 1e-4);
     g
 }
 
@@ -91,16 +99,38 @@ impl GrowableBuffer {
         })
     }
 
-    /// Uploads `bytes` (a multiple of 4 long) to the start of the buffer.
-    pub(crate) fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8]) {
+    /// Fails, naming the buffer, if `bytes` exceeds what the adapter allows in one buffer.
+    pub(crate) fn check(&self, device: &wgpu::Device, bytes: usize) -> Result<()> {
+        let limit = device.limits().max_buffer_size;
+        if bytes as u64 > limit {
+            return Err(invalid(format!(
+                "{}: {bytes} bytes is more than this adapter's {limit}-byte buffers hold",
+                self.label
+            )));
+        }
+        Ok(())
+    }
+
+    /// Uploads `bytes` (a multiple of 4 long) to the start of the buffer; fails, changing
+    /// nothing, beyond the adapter's buffer size.
+    pub(crate) fn write(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        bytes: &[u8],
+    ) -> Result<()> {
+        self.check(device, bytes.len())?;
         let needed = bytes.len() as u64;
         if needed > self.buffer.size() {
-            let size = needed.next_power_of_two();
+            let size = needed
+                .next_power_of_two()
+                .min(device.limits().max_buffer_size);
             self.buffer = Self::allocate(device, self.label, self.usage, size);
         }
         if needed > 0 {
             queue.write_buffer(&self.buffer, 0, bytes);
         }
+        Ok(())
     }
 
     pub(crate) fn buffer(&self) -> &wgpu::Buffer {

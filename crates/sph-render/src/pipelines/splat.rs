@@ -1,5 +1,7 @@
 //! Point splatting: instanced sphere impostors that write their true depth.
 
+use crate::error::Result;
+
 use super::{COLOUR_FORMAT, DEPTH_FORMAT, GrowableBuffer, shader};
 
 /// Bytes per instance: position (3 × f32) and colour (RGBA8).
@@ -71,10 +73,16 @@ impl SplatPipeline {
     }
 
     /// Uploads this frame's instances: packed words, 4 per particle.
-    pub(crate) fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, words: &[u32]) {
+    pub(crate) fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        words: &[u32],
+    ) -> Result<()> {
         self.instances
-            .write(device, queue, bytemuck::cast_slice(words));
+            .write(device, queue, bytemuck::cast_slice(words))?;
         self.count = (words.len() / 4) as u32;
+        Ok(())
     }
 
     pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {

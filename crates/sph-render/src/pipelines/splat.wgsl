@@ -34,8 +34,10 @@ fn vs_main(
     // at or behind it: the depth written is never less than the rasterised one, which keeps the
     // early depth test valid. Its sides are where the planes through the eye tangent to the
     // sphere cut that plane: the exact bounds of the perspective silhouette.
-    let front = depth - r;
-    if (front <= 0.0 || dist <= r * 1.001) {
+    // A sphere that reaches past the near plane keeps its quad just beyond it (the slopes do
+    // not depend on the depth of the quad) and is cut by it; one around the eye is not drawn.
+    let front = max(depth - r, globals.params.y);
+    if (depth <= r) {
         out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
         out.on_quad = c;
         return out;
@@ -60,7 +62,9 @@ fn fs_main(in: Splat) -> Shaded {
     let r = globals.params.x;
     let ray = normalize(in.on_quad);
     let b = dot(ray, in.centre);
-    let disc = b * b - (dot(in.centre, in.centre) - r * r);
+    // r² − |c − (ray·c) ray|² rather than b² − |c|² + r², which cancels badly near the rim.
+    let off_axis = in.centre - ray * b;
+    let disc = r * r - dot(off_axis, off_axis);
     if (disc < 0.0) {
         discard;
     }
@@ -69,6 +73,8 @@ fn fs_main(in: Splat) -> Shaded {
     let clip = globals.proj * vec4<f32>(hit, 1.0);
     var out: Shaded;
     out.colour = vec4<f32>(shade(in.albedo, n, -ray), 1.0);
-    out.depth = clip.z / clip.w;
+    // Never nearer than the quad: the early depth test stays valid despite rounding, and a
+    // sphere cut by the near plane shows its cut there.
+    out.depth = max(clip.z / clip.w, in.clip.z);
     return out;
 }

@@ -103,14 +103,14 @@ fn vertex(
     *local.entry(key).or_insert_with(|| {
         let (va, vb) = (field.value(a), field.value(b));
         let t = (field.grid.iso - va) / (vb - va);
-        let (pa, pb) = (field.grid.point(a), field.grid.point(b));
+        let (pa, pb) = (field.grid.local_point(a), field.grid.local_point(b));
         let gradient = field.gradient(a).lerp(field.gradient(b), t);
         // The fraction falls outward, so the outward normal is against its gradient; where the
         // interpolated gradient vanishes, the edge itself points from inside to outside.
         let along = if va > vb { pb - pa } else { pa - pb };
         let normal = (-gradient).try_normalize().unwrap_or(along.normalize());
         piece.keys.push(key);
-        piece.positions.push(pa.lerp(pb, t));
+        piece.positions.push(field.grid.origin + pa.lerp(pb, t));
         piece.normals.push(normal);
         (piece.keys.len() - 1) as u32
     })
@@ -137,20 +137,27 @@ fn weld(pieces: Vec<Piece>) -> TriangleMesh {
         .collect();
     all.par_sort_unstable();
     let mut remap: Vec<Vec<u32>> = pieces.iter().map(|p| vec![0; p.keys.len()]).collect();
-    let mut mesh = TriangleMesh::default();
+    let (mut positions, mut normals) = (Vec::new(), Vec::new());
     let mut previous = None;
     for &(key, p, v) in &all {
+        let piece = &pieces[p as usize];
         if previous != Some(key) {
             previous = Some(key);
-            let piece = &pieces[p as usize];
-            mesh.positions.push(piece.positions[v as usize]);
-            mesh.normals.push(piece.normals[v as usize]);
+            positions.push(piece.positions[v as usize]);
+            normals.push(piece.normals[v as usize]);
+        } else {
+            debug_assert_eq!(
+                positions.last(),
+                Some(&piece.positions[v as usize]),
+                "blocks disagree on a shared vertex"
+            );
         }
-        remap[p as usize][v as usize] = (mesh.positions.len() - 1) as u32;
+        remap[p as usize][v as usize] = (positions.len() - 1) as u32;
     }
-    for (piece, map) in pieces.iter().zip(&remap) {
-        mesh.indices
-            .extend(piece.triangles.iter().map(|t| t.map(|v| map[v as usize])));
-    }
-    mesh
+    let indices = pieces
+        .iter()
+        .zip(&remap)
+        .flat_map(|(piece, map)| piece.triangles.iter().map(|t| t.map(|v| map[v as usize])))
+        .collect();
+    TriangleMesh::from_parts(positions, normals, indices)
 }

@@ -13,13 +13,17 @@ pub(crate) const SIDE: i32 = BLOCK + 3;
 /// Largest point index along an axis (keys pack 21 bits per axis).
 const MAX_POINTS: i32 = 1 << 20;
 
-/// The global point lattice: point `i` is at `origin + i * cell`.
+/// The global point lattice: point `i` is at `origin + i * cell`. Arithmetic is relative to
+/// `origin`, so that rounding does not grow with the distance of the fluid from the world origin.
 pub(crate) struct Grid {
     pub(crate) origin: Vec3,
     pub(crate) cell: f32,
-    pub(crate) radius: f32,
+    radius: f32,
+    inv_r2: f32,
     pub(crate) iso: f32,
-    /// `V · 315 / (64 π R⁹)`: the poly6 weight per particle.
+    /// `V / R³ · 315 / (64 π)`: the poly6 weight per particle, in the scale-free form
+    /// `W = 315 / (64 π R³) · (1 − r²/R²)³` that neither underflows for micrometre kernels
+    /// nor overflows for kilometre ones.
     weight: f32,
 }
 
@@ -29,7 +33,16 @@ impl Grid {
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(lo, hi), &p| (lo.min(p), hi.max(p)),
         );
-        let margin = s.kernel_radius + 2.0 * s.cell_size;
+        let magnitude = lo.abs().max(hi.abs()).max_element();
+        if magnitude * 1e-6 > s.cell_size {
+            return Err(invalid(format!(
+                "surface: positions {magnitude} m from the origin cannot resolve cells of {} m in \
+                 32-bit floats: move the fluid nearer the origin or raise cell_size",
+                s.cell_size
+            )));
+        }
+        // Three cells beyond the support keep every block index non-negative despite rounding.
+        let margin = s.kernel_radius + 3.0 * s.cell_size;
         let extent = (hi - lo + 2.0 * margin) / s.cell_size;
         if extent.max_element() >= (MAX_POINTS - 2 * SIDE) as f32 {
             return Err(invalid(format!(
@@ -39,28 +52,27 @@ impl Grid {
             )));
         }
         let r = s.kernel_radius;
-        let volume = s.particle_spacing.powi(3);
+        let volume_ratio = (s.particle_spacing / r).powi(3);
         Ok(Self {
             origin: lo - margin,
             cell: s.cell_size,
             radius: r,
+            inv_r2: 1.0 / (r * r),
             iso: s.iso_level,
-            weight: volume * 315.0 / (64.0 * std::f32::consts::PI * r.powi(9)),
+            weight: volume_ratio * 315.0 / (64.0 * std::f32::consts::PI),
         })
     }
 
-    pub(crate) fn point(&self, index: IVec3) -> Vec3 {
-        self.origin + index.as_vec3() * self.cell
+    /// Point `index` relative to the origin.
+    pub(crate) fn local_point(&self, index: IVec3) -> Vec3 {
+        index.as_vec3() * self.cell
     }
 
-    /// The inclusive range of point indices within the kernel radius of `p`.
-    fn support(&self, p: Vec3) -> (IVec3, IVec3) {
-        let lo = ((p - self.radius - self.origin) / self.cell)
-            .ceil()
-            .as_ivec3();
-        let hi = ((p + self.radius - self.origin) / self.cell)
-            .floor()
-            .as_ivec3();
+    /// The inclusive range of point indices within the kernel radius of `local` (relative to
+    /// the origin).
+    fn support(&self, local: Vec3) -> (IVec3, IVec3) {
+        let lo = ((local - self.radius) / self.cell).ceil().as_ivec3();
+        let hi = ((local + self.radius) / self.cell).floor().as_ivec3();
         (lo, hi)
     }
 }
@@ -94,7 +106,7 @@ impl Blocks {
             .par_iter()
             .enumerate()
             .flat_map_iter(|(i, &p)| {
-                let (lo, hi) = grid.support(p);
+                let (lo, hi) = grid.support(p - grid.origin);
                 // Blocks whose stored points (one beyond each side) meet the support.
                 let first = (lo - BLOCK - 2).div_euclid(IVec3::splat(BLOCK)) + 1;
                 let last = (hi + 1).div_euclid(IVec3::splat(BLOCK));
@@ -143,24 +155,23 @@ pub(crate) fn block_field(
 ) -> Vec<f32> {
     let first = block * BLOCK - 1;
     let last = first + (SIDE - 1);
-    let r2 = grid.radius * grid.radius;
     let mut field = vec![0f32; (SIDE * SIDE * SIDE) as usize];
     for &i in particles {
-        let p = positions[i as usize];
+        let p = positions[i as usize] - grid.origin;
         let (lo, hi) = grid.support(p);
         let (lo, hi) = (lo.max(first), hi.min(last));
         for z in lo.z..=hi.z {
-            let dz = grid.origin.z + z as f32 * grid.cell - p.z;
+            let dz = z as f32 * grid.cell - p.z;
             for y in lo.y..=hi.y {
-                let dy = grid.origin.y + y as f32 * grid.cell - p.y;
-                let dyz = dy * dy + dz * dz;
-                if dyz >= r2 {
+                let dy = y as f32 * grid.cell - p.y;
+                let dyz = (dy * dy + dz * dz) * grid.inv_r2;
+                if dyz >= 1.0 {
                     continue;
                 }
                 let row = ((z - first.z) * SIDE + (y - first.y)) * SIDE - first.x;
                 for x in lo.x..=hi.x {
-                    let dx = grid.origin.x + x as f32 * grid.cell - p.x;
-                    let q = r2 - (dx * dx + dyz);
+                    let dx = x as f32 * grid.cell - p.x;
+                    let q = 1.0 - (dx * dx * grid.inv_r2 + dyz);
                     if q > 0.0 {
                         field[(row + x) as usize] += grid.weight * q * q * q;
                     }

@@ -7,16 +7,18 @@ use std::path::PathBuf;
 /// Set to regenerate goldens (the only way they are written).
 pub const UPDATE: &str = "SPH_UPDATE_GOLDEN";
 
-/// Allowed difference from a golden: the mean over all colour channels, and the 99th
-/// percentile, in 8-bit steps. Software and hardware rasterisers differ in the last bit of
-/// shading and in which pixels an edge covers; a changed shader, camera or colour moves the mean
-/// by several steps and the percentile by tens.
+/// Allowed difference from a golden, in 8-bit steps over the colour channels of the pixels that
+/// are not background in either image: their mean, and their 99th percentile. Measured on
+/// lavapipe: a surface colour 4 steps brighter moves the mean by 0.61; a change of the splat
+/// shader's rounding near the rim (a different but equally right discriminant) by 0.39, with
+/// the percentile at 5. So a mean of 0.3 catches a changed colour, light or shader, and the
+/// percentile of 12 leaves room for another rasteriser's edge coverage but not a moved edge.
 pub struct Tolerance {
     pub mean: f64,
     pub p99: u8,
 }
 
-pub const TOLERANCE: Tolerance = Tolerance { mean: 1.0, p99: 24 };
+pub const TOLERANCE: Tolerance = Tolerance { mean: 0.3, p99: 12 };
 
 fn golden_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
@@ -42,14 +44,16 @@ pub fn assert_golden(name: &str, image: &Image, tolerance: &Tolerance) {
         (expected.width, expected.height),
         "{name}: size differs from the golden"
     );
+    // The corner is background in every golden scene.
+    let background = &expected.rgba[..4];
     let mut diffs: Vec<u8> = image
         .rgba
-        .iter()
-        .zip(&expected.rgba)
-        .enumerate()
-        .filter(|(i, _)| i % 4 != 3)
-        .map(|(_, (a, b))| a.abs_diff(*b))
+        .chunks(4)
+        .zip(expected.rgba.chunks(4))
+        .filter(|(a, b)| a != &background || b != &background)
+        .flat_map(|(a, b)| (0..3).map(|c| a[c].abs_diff(b[c])))
         .collect();
+    assert!(!diffs.is_empty(), "{name}: nothing but background");
     let mean = diffs.iter().map(|&d| f64::from(d)).sum::<f64>() / diffs.len() as f64;
     let diff_image = difference_image(image, &expected);
     diffs.sort_unstable();
