@@ -4,6 +4,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
 
+if ! command -v python3 >/dev/null; then
+    echo "python3 not found: the Python module's tests need Python 3.9 or newer" >&2
+    exit 1
+fi
 if ! command -v cargo >/dev/null; then
     echo "cargo not found: install Rust (https://rustup.rs) first" >&2
     exit 1
@@ -33,6 +37,14 @@ cargo clippy --release --workspace --all-targets -- -D warnings
 echo "== rustdoc"
 RUSTDOCFLAGS="-D warnings" cargo doc --release --workspace --no-deps
 echo "== tests"
-cargo test --release
+cargo test --release --workspace
 echo "== benches compile"
 cargo bench --workspace --no-run
+
+echo "== python module"
+python3 -m pip install -q --disable-pip-version-check numpy pytest mypy
+python3 -m pip install -q --disable-pip-version-check --force-reinstall ./crates/sph-py
+python3 -m pytest -q crates/sph-py/tests
+echo "== python stubs"
+(cd /tmp && python3 -m mypy.stubtest sphfluid)
+python3 -m mypy --strict crates/sph-py/python/sphfluid

@@ -1,10 +1,22 @@
-//! Python bindings for sphfluid (the module `sphfluid._sphfluid`). Filled in by the Python issue.
+//! The `sphfluid` Python module: sph-core's scenes and simulation and sph-render's images and
+//! surfaces, with numpy arrays in and out. No physics lives here.
+
+mod arrays;
+mod errors;
+mod render;
+mod scene;
+mod simulation;
 
 use pyo3::prelude::*;
 
-/// The compiled part of the `sphfluid` Python package.
+/// The compiled part of the `sphfluid` package.
 #[pymodule]
 fn _sphfluid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<scene::PyScene>()?;
+    m.add_class::<simulation::PySimulation>()?;
+    m.add_class::<render::PyRenderer>()?;
+    m.add_function(wrap_pyfunction!(render::surface, m)?)?;
+    m.add_function(wrap_pyfunction!(render::save_png, m)?)?;
     Ok(())
 }

@@ -110,3 +110,17 @@ impl ColliderMeshes {
         self.objects(&poses)
     }
 }
+
+/// The world-space box (metres) around every collider at its scene pose; None without
+/// colliders. Cameras frame it by default.
+pub fn collider_bounds(colliders: &[Collider]) -> Result<Option<(Vec3, Vec3)>> {
+    let mut bounds: Option<(Vec3, Vec3)> = None;
+    for c in colliders {
+        let pose = c.pose().to_mat4();
+        for p in collider_mesh(&c.shape)?.positions() {
+            let w = pose.transform_point3(*p);
+            bounds = Some(bounds.map_or((w, w), |(lo, hi)| (lo.min(w), hi.max(w))));
+        }
+    }
+    Ok(bounds)
+}

@@ -1,0 +1,40 @@
+"""sphfluid: particle-based fluid simulation for interactive applications, after Müller,
+Charypar & Gross (SCA 2003), with headless rendering. All units are SI.
+
+>>> import sphfluid
+>>> sim = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=2000))
+>>> sim.advance(0.1)
+>>> sim.positions.shape
+(2000, 3)
+"""
+
+from ._sphfluid import Renderer, Scene, Simulation, __version__, save_png, surface
+from .errors import (
+    ArgumentError,
+    ArrayTypeError,
+    ConfigError,
+    FileError,
+    NoAdapterError,
+    RenderError,
+    SimulationError,
+    SphError,
+    TimeStepError,
+)
+
+__all__ = [
+    "Scene",
+    "Simulation",
+    "Renderer",
+    "surface",
+    "save_png",
+    "__version__",
+    "SphError",
+    "ConfigError",
+    "ArgumentError",
+    "ArrayTypeError",
+    "TimeStepError",
+    "SimulationError",
+    "NoAdapterError",
+    "RenderError",
+    "FileError",
+]

@@ -1,0 +1,147 @@
+//! numpy arrays in and out. Inputs may be any array-like; they are checked for element type,
+//! shape and layout, then copied. Outputs are fresh arrays (one copy), never views of memory the
+//! simulation may reallocate.
+
+use crate::errors::raise;
+use glam::Vec3;
+use numpy::{
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+
+/// An `(N, 3)` array of float32 or float64 as vectors.
+pub(crate) fn vec3s(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec3>> {
+    let floats = float_array(name, obj)?;
+    Ok(floats
+        .chunks_exact(3)
+        .map(|c| Vec3::new(c[0], c[1], c[2]))
+        .collect())
+}
+
+/// One vector from any sequence of three numbers.
+pub(crate) fn vec3(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec3> {
+    let py = obj.py();
+    let [x, y, z]: [f32; 3] = obj.extract().map_err(|_| {
+        raise(
+            py,
+            "ArrayTypeError",
+            format!(
+                "{name} must be three numbers (x, y, z), got {}",
+                describe(obj)
+            ),
+        )
+    })?;
+    Ok(Vec3::new(x, y, z))
+}
+
+fn describe(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "an unprintable object".into())
+}
+
+/// Checks type, shape `(N, 3)` and layout, and copies out as f32.
+fn float_array(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
+    let py = obj.py();
+    let array = as_ndarray(name, obj)?;
+    let dtype = array.dtype();
+    let (kind, size) = (dtype.kind(), dtype.itemsize());
+    if kind != b'f' || !(size == 4 || size == 8) {
+        return Err(raise(
+            py,
+            "ArrayTypeError",
+            format!("{name} must hold float32 or float64 values, got dtype {dtype}"),
+        ));
+    }
+    let shape = array.shape().to_vec();
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(raise(
+            py,
+            "ArgumentError",
+            format!("{name} must have shape (N, 3), got {shape:?}"),
+        ));
+    }
+    if !array.is_c_contiguous() {
+        return Err(raise(
+            py,
+            "ArgumentError",
+            format!("{name} must be C-contiguous: pass numpy.ascontiguousarray({name})"),
+        ));
+    }
+    if size == 4 {
+        copy_out::<f32>(&array, |v| v)
+    } else {
+        copy_out::<f64>(&array, |v| v as f32)
+    }
+}
+
+fn copy_out<T: numpy::Element + Copy>(
+    array: &Bound<'_, PyUntypedArray>,
+    convert: impl Fn(T) -> f32,
+) -> PyResult<Vec<f32>> {
+    let typed = array.cast::<numpy::PyArrayDyn<T>>()?;
+    let view = typed.readonly();
+    Ok(view.as_slice()?.iter().map(|&v| convert(v)).collect())
+}
+
+fn as_ndarray<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyUntypedArray>> {
+    if let Ok(array) = obj.cast::<PyUntypedArray>() {
+        return Ok(array.clone());
+    }
+    let py = obj.py();
+    let converted = py
+        .import("numpy")?
+        .call_method1("asarray", (obj,))
+        .map_err(|e| {
+            raise(
+                py,
+                "ArrayTypeError",
+                format!("{name} cannot be read as an array ({e})"),
+            )
+        })?;
+    Ok(converted.cast_into::<PyUntypedArray>()?)
+}
+
+/// A fresh `(N, 3)` float32 array holding `values` (one copy).
+pub(crate) fn vec3_array<'py>(
+    py: Python<'py>,
+    values: &[Vec3],
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let flat: &[f32] = bytemuck::cast_slice(values);
+    PyArray1::from_slice(py, flat).reshape([values.len(), 3])
+}
+
+/// An `(H, W, 4)` uint8 RGBA image as its size and bytes.
+pub(crate) fn rgba_image(obj: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)> {
+    let py = obj.py();
+    let array = as_ndarray("image", obj)?;
+    let dtype = array.dtype();
+    if dtype.kind() != b'u' || dtype.itemsize() != 1 {
+        return Err(raise(
+            py,
+            "ArrayTypeError",
+            format!("image must hold uint8 values, got dtype {dtype}"),
+        ));
+    }
+    let shape = array.shape().to_vec();
+    let [h, w, 4] = shape[..] else {
+        return Err(raise(
+            py,
+            "ArgumentError",
+            format!("image must have shape (H, W, 4), got {shape:?}"),
+        ));
+    };
+    if !array.is_c_contiguous() {
+        return Err(raise(
+            py,
+            "ArgumentError",
+            "image must be C-contiguous: pass numpy.ascontiguousarray(image)",
+        ));
+    }
+    let (Ok(w), Ok(h)) = (u32::try_from(w), u32::try_from(h)) else {
+        return Err(raise(py, "ArgumentError", "image is too large"));
+    };
+    let typed = array.cast::<numpy::PyArrayDyn<u8>>()?;
+    let bytes = typed.readonly().as_slice()?.to_vec();
+    Ok((w, h, bytes))
+}

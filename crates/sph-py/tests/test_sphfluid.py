@@ -1,0 +1,284 @@
+"""The Python module: scenes, stepping, arrays, errors, threads, rendering, and parity with
+the Rust library."""
+
+import pathlib
+import threading
+
+import numpy as np
+import pytest
+
+import sphfluid
+from sphfluid import errors
+
+DATA = pathlib.Path(__file__).parent / "data"
+
+TANK = {
+    "shape": {"type": "cuboid", "half_extents": [0.1, 0.1, 0.05]},
+    "translation": [0.1, 0.1, 0.05],
+    "side": "container",
+}
+SMALL = {
+    "fluid": {"spacing": 0.01},
+    "pressure": {"model": "tait", "speed_of_sound": 15.0, "gamma": 7.0},
+    "viscosity": {"mu": 0.01},
+    "blocks": [{"region": {"type": "box", "min": [0.0, 0.0, 0.0], "max": [0.1, 0.1, 0.1]}}],
+    "colliders": [TANK],
+}
+
+
+@pytest.fixture
+def sim():
+    return sphfluid.Simulation(sphfluid.Scene.from_dict(SMALL))
+
+
+def stable_dt(s):
+    return min(s.time_step_limits().values())
+
+
+# Scenes
+
+
+def test_a_scene_from_a_dict_keywords_toml_and_json_files_is_the_same_scene(tmp_path):
+    scene = sphfluid.Scene.from_dict(SMALL)
+    assert sphfluid.Scene(**SMALL) == scene
+    toml = tmp_path / "scene.toml"
+    toml.write_text(scene.to_toml())
+    json = tmp_path / "scene.json"
+    json.write_text(scene.to_json())
+    assert sphfluid.Scene.from_file(toml) == scene
+    assert sphfluid.Scene.from_file(str(json)) == scene
+    assert sphfluid.Scene.from_dict(scene.to_dict()) == scene
+    assert len(sphfluid.Simulation(toml)) == len(sphfluid.Simulation(SMALL)) == 1000
+    assert "pressure=tait" in repr(scene) and "viscosity" in repr(scene)
+
+
+def test_bad_scenes_raise_config_errors_naming_every_field(tmp_path):
+    bad = dict(SMALL, fluid={"spacing": -0.01, "rest_density": 1e15})
+    with pytest.raises(sphfluid.ConfigError) as e:
+        sphfluid.Scene.from_dict(bad)
+    assert "fluid.spacing" in str(e.value) and "fluid.rest_density" in str(e.value)
+    assert isinstance(e.value, ValueError) and isinstance(e.value, sphfluid.SphError)
+    not_finite = dict(SMALL, gravity=[0.0, float("-inf"), 0.0], fluid={"spacing": float("nan")})
+    with pytest.raises(sphfluid.ConfigError) as e:
+        sphfluid.Simulation(not_finite)
+    assert "gravity[1]" in str(e.value) and "fluid.spacing" in str(e.value)
+    with pytest.raises(sphfluid.ConfigError, match="unknown field"):
+        sphfluid.Scene(fluid={"spacing": 0.01, "viscosity": 1.0})
+    with pytest.raises(sphfluid.ConfigError, match="TOML"):
+        sphfluid.Scene.from_toml("[fluid\nspacing = ")
+    with pytest.raises(sphfluid.FileError) as e:
+        sphfluid.Scene.from_file(tmp_path / "missing.toml")
+    assert isinstance(e.value, OSError)
+    with pytest.raises(sphfluid.ArrayTypeError):
+        sphfluid.Simulation(42)
+
+
+# Stepping and arrays
+
+
+def test_stepping_moves_the_fluid_and_advances_time(sim):
+    before = sim.positions
+    sim.advance(0.02)
+    assert sim.time == pytest.approx(0.02)
+    assert not np.array_equal(before, sim.positions)
+    sim.step(stable_dt(sim))
+    assert sim.diagnostics["steps"] > 1
+    assert set(sim.diagnostics) >= {"time", "dt", "kinetic_energy", "max_speed", "particles"}
+
+
+def test_arrays_have_numpy_dtypes_and_shapes_and_are_copies(sim):
+    n = len(sim)
+    for name, shape, dtype in [
+        ("positions", (n, 3), np.float32),
+        ("velocities", (n, 3), np.float32),
+        ("densities", (n,), np.float32),
+        ("pressures", (n,), np.float32),
+        ("ids", (n,), np.uint32),
+    ]:
+        a = getattr(sim, name)
+        assert a.shape == shape and a.dtype == dtype and a.flags.c_contiguous, name
+    p = sim.positions
+    p[:] = 99.0
+    assert not np.any(sim.positions == 99.0), "positions is a view of the simulation"
+    assert sim.positions is not sim.positions
+
+
+def test_setters_and_adders_take_array_likes(sim):
+    n = len(sim)
+    sim.set_velocities(np.ones((n, 3)))  # float64 is converted
+    assert np.all(sim.velocities == 1.0)
+    sim.set_positions(sim.positions.tolist())  # nested lists too
+    first, end = sim.add_particles([[0.05, 0.15, 0.05]], velocities=[[0.0, -1.0, 0.0]])
+    assert (first, end) == (n, n + 1) and len(sim) == n + 1
+    assert sim.ids.max() == n
+
+
+BAD_ARRAYS = [
+    (lambda n: np.zeros((n, 2), np.float32), sphfluid.ArgumentError, "shape"),
+    (lambda n: np.zeros((n - 1, 3), np.float32), sphfluid.ArgumentError, "one value per"),
+    (lambda n: np.zeros((n, 3), np.int64), sphfluid.ArrayTypeError, "dtype int64"),
+    (lambda n: np.zeros((3, n), np.float32).T, sphfluid.ArgumentError, "C-contiguous"),
+    (lambda n: np.full((n, 3), np.nan, np.float32), sphfluid.ArgumentError, "finite"),
+    (lambda n: [[1, 2], [3]], sphfluid.ArrayTypeError, "cannot be read as an array"),
+    (lambda n: "positions", sphfluid.ArrayTypeError, "dtype <U9"),
+]
+
+
+@pytest.mark.parametrize("make, error, words", BAD_ARRAYS)
+def test_bad_arrays_raise_the_right_error_and_change_nothing(sim, make, error, words):
+    before = (sim.positions, sim.velocities, len(sim), sim.time)
+    calls = [sim.set_positions, sim.set_velocities]
+    if "one value per" not in words:  # any count of particles may be added
+        calls.append(sim.add_particles)
+    for call in calls:
+        with pytest.raises(error, match=words):
+            call(make(len(sim)))
+    after = (sim.positions, sim.velocities, len(sim), sim.time)
+    assert all(np.array_equal(a, b) for a, b in zip(before, after))
+    assert issubclass(error, sphfluid.SphError)
+
+
+def test_a_refused_step_names_the_limit_and_changes_nothing(sim):
+    before = sim.positions
+    with pytest.raises(sphfluid.TimeStepError, match="acoustic") as e:
+        sim.step(1.0)
+    assert isinstance(e.value, ValueError)
+    assert sim.time == 0.0 and np.array_equal(before, sim.positions)
+    with pytest.raises(sphfluid.ArgumentError):
+        sim.advance(-1.0)
+
+
+def test_the_interaction_field_and_kinematic_colliders_are_set_between_steps(sim):
+    assert sim.interaction is None
+    sim.set_interaction([0.05, 0.05, 0.05], radius=0.05, strength=-50.0)
+    sim.move_interaction((0.06, 0.05, 0.05))
+    assert sim.interaction["position"] == pytest.approx([0.06, 0.05, 0.05])
+    sim.advance(0.01)
+    sim.clear_interaction()
+    assert sim.interaction is None
+    with pytest.raises(sphfluid.ConfigError, match="interaction.radius"):
+        sim.set_interaction([0, 0, 0], radius=-1.0, strength=1.0)
+    sim.set_collider_velocity(0, [0.1, 0.0, 0.0])
+    sim.set_collider_pose(0, [0.101, 0.1, 0.05], rotation=[0.0, 0.0, 0.0])
+    assert sim.collider_pose(0)[0] == pytest.approx((0.101, 0.1, 0.05))
+    assert sim.collider_velocity(0)[0] == pytest.approx((0.1, 0.0, 0.0))
+    with pytest.raises(sphfluid.ArgumentError, match="collider"):
+        sim.set_collider_pose(5, [0, 0, 0])
+    with pytest.raises(sphfluid.ArrayTypeError, match="three numbers"):
+        sim.move_interaction([1.0, 2.0])
+
+
+# Threads
+
+
+def test_two_threads_step_two_simulations_with_the_serial_result():
+    serial = []
+    for _ in range(2):
+        s = sphfluid.Simulation(SMALL)
+        s.advance(0.05)
+        serial.append(s.positions)
+    sims = [sphfluid.Simulation(SMALL) for _ in range(2)]
+    threads = [threading.Thread(target=s.advance, args=(0.05,)) for s in sims]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for s, expected in zip(sims, serial):
+        assert np.array_equal(s.positions, expected)
+
+
+def test_stepping_releases_the_gil():
+    s = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=8000))
+    ticks = [0]
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks[0] += 1
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    start = ticks[0]
+    s.advance(0.05)
+    during = ticks[0] - start
+    done.set()
+    counter.join()
+    # With the GIL held for the whole advance the counter could not run at all.
+    assert during > 1000, f"the counter ran {during} times while the simulation stepped"
+
+
+# Parity with Rust
+
+
+def test_the_module_gives_the_rust_result_bit_for_bit():
+    s = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=1000))
+    for _ in range(20):
+        s.step(1e-4)
+    by_id = s.positions[np.argsort(s.ids)]
+    expected = np.fromfile(DATA / "dam_break_1000_20_steps.f32", dtype="<f4").reshape(-1, 3)
+    assert by_id.shape == expected.shape
+    assert np.array_equal(by_id, expected), "positions differ from tests/python_parity.rs"
+
+
+# Rendering
+
+
+def test_render_returns_an_rgba_image_and_saves_a_png(sim, tmp_path):
+    r = sphfluid.Renderer(160, 100)
+    assert r.size == (160, 100) and r.adapter
+    sim.advance(0.02)
+    for kwargs in [{}, {"colour_by": "speed", "value_range": (0.0, 1.0)}, {"mode": "surface"}]:
+        image = r.render(sim, **kwargs)
+        assert image.shape == (100, 160, 4) and image.dtype == np.uint8
+        assert len(np.unique(image.reshape(-1, 4), axis=0)) > 10, kwargs
+    cam = {"eye": [0.3, 0.3, 0.4], "target": [0.05, 0.05, 0.05], "fov_y": 0.7}
+    image = r.render(sim, camera=cam, colour_by="pressure", colour_map="turbo")
+    path = tmp_path / "frame.png"
+    sphfluid.save_png(image, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"mode": "voxels"}, "mode"),
+        ({"colour_by": "vorticity"}, "colour_by"),
+        ({"colour_by": "speed", "value_range": (1.0, 0.0)}, "value_range"),
+        ({"colour_by": "speed", "colour_map": "jet"}, "colour_map"),
+        ({"camera": {"eye": [0, 0, 1]}}, "target"),
+        ({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], "zoom": 2}}, "zoom"),
+        ({"radius": -1.0}, "radius"),
+    ],
+)
+def test_bad_render_arguments_raise_argument_errors(sim, kwargs, words):
+    r = sphfluid.Renderer(64, 48)
+    with pytest.raises(sphfluid.ArgumentError, match=words):
+        r.render(sim, **kwargs)
+    assert r.render(sim).shape == (48, 64, 4)
+
+
+def test_surface_gives_vertices_and_faces(sim, tmp_path):
+    vertices, faces = sphfluid.surface(sim)
+    assert vertices.dtype == np.float32 and vertices.shape[1] == 3
+    assert faces.dtype == np.uint32 and faces.shape[1] == 3 and faces.max() < len(vertices)
+    v2, f2, normals = sphfluid.surface(sim.positions, spacing=0.01, normals=True)
+    assert np.array_equal(v2, vertices) and np.array_equal(f2, faces)
+    assert np.allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-4)
+    empty_v, empty_f = sphfluid.surface(np.zeros((0, 3), np.float32), spacing=0.01)
+    assert empty_v.shape == (0, 3) and empty_f.shape == (0, 3)
+    with pytest.raises(sphfluid.ArgumentError, match="spacing"):
+        sphfluid.surface(sim.positions)
+    with pytest.raises(sphfluid.ArgumentError, match="iso_level"):
+        sphfluid.surface(sim, iso_level=2.0)
+    with pytest.raises(sphfluid.ArrayTypeError, match="uint8"):
+        sphfluid.save_png(np.zeros((4, 4, 4), np.float32), tmp_path / "x.png")
+    with pytest.raises(sphfluid.ArgumentError, match=r"\(H, W, 4\)"):
+        sphfluid.save_png(np.zeros((4, 4, 3), np.uint8), tmp_path / "x.png")
+
+
+def test_every_exception_is_an_sph_error_and_a_builtin():
+    for name in errors.__all__:
+        cls = getattr(sphfluid, name)
+        assert issubclass(cls, sphfluid.SphError)
+        if cls is not sphfluid.SphError:
+            assert issubclass(cls, (ValueError, TypeError, RuntimeError, OSError)), name
