@@ -404,3 +404,22 @@ fn papers_water_preset_runs_in_a_tank() {
     assert!(sim.positions().iter().map(|p| p.y as f64).sum::<f64>() < e0);
     assert!(d.max_speed < 5.0, "max speed {}", d.max_speed);
 }
+
+#[test]
+fn advance_stops_between_substeps_when_asked_and_resumes_on_the_same_path() {
+    let scene = sph_core::presets::dam_break(500);
+    let mut whole = Simulation::new(scene.clone()).unwrap();
+    whole.advance_to(0.01).unwrap();
+    let mut parted = Simulation::new(scene).unwrap();
+    let mut asked = 0;
+    parted
+        .advance_to_while(0.01, || {
+            asked += 1;
+            asked <= 3
+        })
+        .unwrap();
+    assert_eq!(parted.diagnostics().substeps, 3);
+    assert!(parted.time() < 0.01);
+    parted.advance_to(0.01).unwrap();
+    assert_eq!(parted.positions(), whole.positions());
+}

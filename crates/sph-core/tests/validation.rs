@@ -273,3 +273,27 @@ fn zero_and_one_particle_scenes_run() {
         "a lone particle rests on the floor, got {p}"
     );
 }
+
+/// Regression: the default spacing used to be filled in by `serde(default)`, so a fluid table
+/// giving only `particles` was refused as giving both.
+#[test]
+fn a_fluid_with_only_a_particle_count_is_accepted() {
+    let mut scene = Scene::from_toml_str(GOOD).unwrap();
+    scene.fluid.spacing = None;
+    scene.fluid.particles = Some(500);
+    let text = scene.to_toml_string();
+    let parsed = Scene::from_toml_str(&text).unwrap();
+    parsed.validate().unwrap();
+    assert_eq!(parsed.fluid.spacing, None);
+    let sim = sph_core::Simulation::new(parsed).unwrap();
+    assert!((400..=600).contains(&sim.len()), "{} particles", sim.len());
+}
+
+/// Regression: the kinetic energy of no particles was reported as −0.0 (an empty f64 sum).
+#[test]
+fn an_empty_simulation_has_zero_kinetic_energy() {
+    let mut scene = Scene::from_toml_str(GOOD).unwrap();
+    scene.blocks.clear();
+    let sim = sph_core::Simulation::new(scene).unwrap();
+    assert_eq!(sim.diagnostics().kinetic_energy.to_bits(), 0f64.to_bits());
+}

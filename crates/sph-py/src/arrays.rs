@@ -21,7 +21,7 @@ pub(crate) fn vec3s(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec3>> {
 /// One vector from any sequence of three numbers.
 pub(crate) fn vec3(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec3> {
     let py = obj.py();
-    let [x, y, z]: [f32; 3] = obj.extract().map_err(|_| {
+    let [x, y, z]: [f64; 3] = obj.extract().map_err(|_| {
         raise(
             py,
             "ArrayTypeError",
@@ -31,7 +31,7 @@ pub(crate) fn vec3(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec3> {
             ),
         )
     })?;
-    Ok(Vec3::new(x, y, z))
+    Ok(Vec3::new(x as f32, y as f32, z as f32))
 }
 
 fn describe(obj: &Bound<'_, PyAny>) -> String {
@@ -43,7 +43,7 @@ fn describe(obj: &Bound<'_, PyAny>) -> String {
 /// Checks type, shape `(N, 3)` and layout, and copies out as f32.
 fn float_array(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
     let py = obj.py();
-    let array = as_ndarray(name, obj)?;
+    let array = as_ndarray(name, obj, Some("float64"))?;
     let dtype = array.dtype();
     let (kind, size) = (dtype.kind(), dtype.itemsize());
     if kind != b'f' || !(size == 4 || size == 8) {
@@ -68,37 +68,41 @@ fn float_array(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
             format!("{name} must be C-contiguous: pass numpy.ascontiguousarray({name})"),
         ));
     }
-    if size == 4 {
-        copy_out::<f32>(&array, |v| v)
-    } else {
-        copy_out::<f64>(&array, |v| v as f32)
+    // Native-endian, aligned float32: the array itself when it already is, else one converted
+    // copy (float64, byte-swapped or misaligned input).
+    let native = py
+        .import("numpy")?
+        .call_method1("require", (&array, "float32", ["C", "A"]))?;
+    let typed = native.cast::<numpy::PyArray2<f32>>()?;
+    Ok(typed.readonly().as_slice()?.to_vec())
+}
+
+/// An ndarray as it is, or an array-like converted (to `dtype` when given); masked arrays are
+/// refused rather than have their mask ignored.
+fn as_ndarray<'py>(
+    name: &str,
+    obj: &Bound<'py, PyAny>,
+    dtype: Option<&str>,
+) -> PyResult<Bound<'py, PyUntypedArray>> {
+    let py = obj.py();
+    let numpy = py.import("numpy")?;
+    if obj.is_instance(&numpy.getattr("ma")?.getattr("MaskedArray")?)? {
+        return Err(raise(
+            py,
+            "ArrayTypeError",
+            format!("{name} is a masked array: pass {name}.filled(...) or a plain array"),
+        ));
     }
-}
-
-fn copy_out<T: numpy::Element + Copy>(
-    array: &Bound<'_, PyUntypedArray>,
-    convert: impl Fn(T) -> f32,
-) -> PyResult<Vec<f32>> {
-    let typed = array.cast::<numpy::PyArrayDyn<T>>()?;
-    let view = typed.readonly();
-    Ok(view.as_slice()?.iter().map(|&v| convert(v)).collect())
-}
-
-fn as_ndarray<'py>(name: &str, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyUntypedArray>> {
     if let Ok(array) = obj.cast::<PyUntypedArray>() {
         return Ok(array.clone());
     }
-    let py = obj.py();
-    let converted = py
-        .import("numpy")?
-        .call_method1("asarray", (obj,))
-        .map_err(|e| {
-            raise(
-                py,
-                "ArrayTypeError",
-                format!("{name} cannot be read as an array ({e})"),
-            )
-        })?;
+    let converted = numpy.call_method1("asarray", (obj, dtype)).map_err(|e| {
+        raise(
+            py,
+            "ArrayTypeError",
+            format!("{name} cannot be read as an array ({e})"),
+        )
+    })?;
     Ok(converted.cast_into::<PyUntypedArray>()?)
 }
 
@@ -114,7 +118,7 @@ pub(crate) fn vec3_array<'py>(
 /// An `(H, W, 4)` uint8 RGBA image as its size and bytes.
 pub(crate) fn rgba_image(obj: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)> {
     let py = obj.py();
-    let array = as_ndarray("image", obj)?;
+    let array = as_ndarray("image", obj, None)?;
     let dtype = array.dtype();
     if dtype.kind() != b'u' || dtype.itemsize() != 1 {
         return Err(raise(
@@ -141,7 +145,10 @@ pub(crate) fn rgba_image(obj: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)
     let (Ok(w), Ok(h)) = (u32::try_from(w), u32::try_from(h)) else {
         return Err(raise(py, "ArgumentError", "image is too large"));
     };
-    let typed = array.cast::<numpy::PyArrayDyn<u8>>()?;
+    let native = py
+        .import("numpy")?
+        .call_method1("require", (&array, "uint8", ["C", "A"]))?;
+    let typed = native.cast::<numpy::PyArrayDyn<u8>>()?;
     let bytes = typed.readonly().as_slice()?.to_vec();
     Ok((w, h, bytes))
 }

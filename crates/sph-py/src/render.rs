@@ -6,7 +6,7 @@ use crate::simulation::PySimulation;
 use glam::Vec3;
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyTuple;
 use sph_core::boundary::Collider;
 use sph_render::surface::{SurfaceSettings, reconstruct};
 use sph_render::{
@@ -14,15 +14,27 @@ use sph_render::{
     TriangleMesh, ValueRange, WATER, collider_bounds,
 };
 use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 /// A headless renderer of fixed image size on the best adapter there is (a GPU, else Mesa's
 /// software Vulkan or GL). Raises `NoAdapterError`, saying what to install, without one.
 /// Pipelines and buffers are kept from frame to frame; collider meshes are uploaded once per
-/// scene.
-#[pyclass(name = "Renderer", module = "sphfluid._sphfluid")]
+/// scene. One renderer draws in one thread at a time.
+#[pyclass(name = "Renderer", module = "sphfluid._sphfluid", frozen)]
 pub(crate) struct PyRenderer {
+    state: Mutex<RendererState>,
+}
+
+struct RendererState {
     renderer: Renderer,
     colliders: Option<(Vec<Collider>, ColliderMeshes)>,
+}
+
+/// The fields a camera mapping may have.
+const CAMERA_FIELDS: [&str; 6] = ["eye", "target", "up", "fov_y", "near", "far"];
+
+fn argument_error(py: Python<'_>, message: String) -> PyErr {
+    raise(py, "ArgumentError", message)
 }
 
 fn parse_colour_map(py: Python<'_>, name: &str) -> PyResult<ColourMap> {
@@ -32,20 +44,23 @@ fn parse_colour_map(py: Python<'_>, name: &str) -> PyResult<ColourMap> {
         "cividis" => ColourMap::Cividis,
         "turbo" => ColourMap::Turbo,
         other => {
-            return Err(raise(
+            return Err(argument_error(
                 py,
-                "ArgumentError",
                 format!("colour_map {other:?}: use viridis, inferno, cividis or turbo"),
             ));
         }
     })
 }
 
-/// The camera a dict describes (eye and target in m, optional up, fov_y in rad, near and far
-/// in m), or one framing `bounds` from above and in front.
+fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr().map(|r| r.to_string()).unwrap_or_default()
+}
+
+/// The camera a mapping describes (eye and target in m, optional up, fov_y in rad, near and
+/// far in m), or one framing `bounds` from above and in front.
 fn camera(
     py: Python<'_>,
-    spec: Option<&Bound<'_, PyDict>>,
+    spec: Option<&Bound<'_, PyAny>>,
     bounds: (Vec3, Vec3),
     aspect: f32,
 ) -> PyResult<Camera> {
@@ -53,15 +68,42 @@ fn camera(
         let direction = Vec3::new(0.35, -0.45, -1.0);
         return Camera::frame_bounds(bounds.0, bounds.1, direction, aspect).or_raise(py);
     };
-    let get = |key: &str| spec.get_item(key);
-    let required = |key: &str| -> PyResult<Vec3> {
-        let value =
-            get(key)?.ok_or_else(|| raise(py, "ArgumentError", format!("camera needs {key:?}")))?;
+    if !spec.hasattr("keys")? {
+        let kind = spec.get_type().name()?;
+        return Err(argument_error(
+            py,
+            format!("camera must be a mapping with eye and target, got {kind}"),
+        ));
+    }
+    for key in spec.call_method0("keys")?.try_iter()? {
+        let key = key?;
+        let known = key
+            .extract::<String>()
+            .is_ok_and(|k| CAMERA_FIELDS.contains(&k.as_str()));
+        if !known {
+            return Err(argument_error(
+                py,
+                format!(
+                    "camera has no field {}: use eye, target, up, fov_y, near, far",
+                    repr(&key)
+                ),
+            ));
+        }
+    }
+    let get = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
+        if spec.contains(key)? {
+            Ok(Some(spec.get_item(key)?))
+        } else {
+            Ok(None)
+        }
+    };
+    let point = |key: &str| -> PyResult<Vec3> {
+        let value = get(key)?.ok_or_else(|| argument_error(py, format!("camera needs {key:?}")))?;
         vec3(&format!("camera[{key:?}]"), &value)
     };
-    let mut cam = Camera::look_at(required("eye")?, required("target")?);
-    if let Some(up) = get("up")? {
-        cam.up = vec3("camera[\"up\"]", &up)?;
+    let mut cam = Camera::look_at(point("eye")?, point("target")?);
+    if get("up")?.is_some() {
+        cam.up = point("up")?;
     }
     for (key, field) in [
         ("fov_y", &mut cam.fov_y),
@@ -69,20 +111,13 @@ fn camera(
         ("far", &mut cam.far),
     ] {
         if let Some(v) = get(key)? {
-            *field = v.extract()?;
+            *field = v.extract().map_err(|_| {
+                argument_error(
+                    py,
+                    format!("camera[{key:?}] must be a number, got {}", repr(&v)),
+                )
+            })?;
         }
-    }
-    if let Some(key) = spec
-        .keys()
-        .iter()
-        .filter_map(|k| k.extract::<String>().ok())
-        .find(|k| !["eye", "target", "up", "fov_y", "near", "far"].contains(&k.as_str()))
-    {
-        return Err(raise(
-            py,
-            "ArgumentError",
-            format!("camera has no field {key:?}: use eye, target, up, fov_y, near, far"),
-        ));
     }
     cam.validate().or_raise(py)?;
     Ok(cam)
@@ -94,21 +129,51 @@ fn particle_bounds(positions: &[Vec3]) -> Option<(Vec3, Vec3)> {
     })
 }
 
-fn range_of(py: Python<'_>, range: Option<(f32, f32)>) -> PyResult<ValueRange> {
-    match range {
-        None => Ok(ValueRange::Data),
-        Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => {
-            Ok(ValueRange::Fixed(lo, hi))
+fn range_of(py: Python<'_>, range: Option<&Bound<'_, PyAny>>) -> PyResult<ValueRange> {
+    let Some(range) = range else {
+        return Ok(ValueRange::Data);
+    };
+    match range.extract::<[f64; 2]>().ok() {
+        Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo < hi => {
+            Ok(ValueRange::Fixed(lo as f32, hi as f32))
         }
-        Some((lo, hi)) => Err(raise(
+        _ => Err(argument_error(
             py,
-            "ArgumentError",
-            format!("value_range must be finite (lo, hi) with lo < hi, got ({lo}, {hi})"),
+            format!(
+                "value_range must be two finite numbers (lo, hi) with lo < hi, got {}",
+                repr(range)
+            ),
         )),
     }
 }
 
+/// Fails naming the arguments given that do not apply.
+fn not_for(py: Python<'_>, what: &str, given: &[(&str, bool)]) -> PyResult<()> {
+    let names: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+    if names.is_empty() {
+        return Ok(());
+    }
+    Err(argument_error(
+        py,
+        format!("{} only apply {what}", names.join(", ")),
+    ))
+}
+
 impl PyRenderer {
+    fn lock(&self, py: Python<'_>) -> PyResult<MutexGuard<'_, RendererState>> {
+        match self.state.try_lock() {
+            Ok(guard) => Ok(guard),
+            Err(TryLockError::Poisoned(poisoned)) => Ok(poisoned.into_inner()),
+            Err(TryLockError::WouldBlock) => Err(raise(
+                py,
+                "RenderError",
+                "the renderer is drawing in another thread; give each thread its own Renderer",
+            )),
+        }
+    }
+}
+
+impl RendererState {
     /// The scene's collider meshes, uploaded again only when the colliders change.
     fn collider_meshes(
         &mut self,
@@ -124,135 +189,218 @@ impl PyRenderer {
     }
 }
 
+/// What a frame shows, checked before anything is drawn.
+struct Look<'a> {
+    mode: &'a str,
+    colour_by: Option<&'a str>,
+    value_range: ValueRange,
+    colour_map: ColourMap,
+    radius: Option<f32>,
+    settings: Option<SurfaceSettings>,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn look<'a>(
+    py: Python<'_>,
+    spacing: f32,
+    mode: &'a str,
+    colour_by: Option<&'a str>,
+    value_range: Option<&Bound<'_, PyAny>>,
+    colour_map: Option<&str>,
+    radius: Option<f32>,
+    cell_size: Option<f32>,
+    iso_level: Option<f32>,
+) -> PyResult<Look<'a>> {
+    if !matches!(colour_by, None | Some("speed" | "density" | "pressure")) {
+        return Err(argument_error(
+            py,
+            format!("colour_by {colour_by:?}: use None, \"speed\", \"density\" or \"pressure\""),
+        ));
+    }
+    let range = range_of(py, value_range)?;
+    let map = parse_colour_map(py, colour_map.unwrap_or("viridis"))?;
+    if colour_by.is_none() {
+        let given = [
+            ("value_range", value_range.is_some()),
+            ("colour_map", colour_map.is_some()),
+        ];
+        not_for(py, "with colour_by", &given)?;
+    }
+    let settings = match mode {
+        "splats" => {
+            let given = [
+                ("cell_size", cell_size.is_some()),
+                ("iso_level", iso_level.is_some()),
+            ];
+            not_for(py, "to mode=\"surface\"", &given)?;
+            None
+        }
+        "surface" => {
+            let given = [
+                ("radius", radius.is_some()),
+                ("colour_by", colour_by.is_some()),
+            ];
+            not_for(py, "to mode=\"splats\"", &given)?;
+            let mut s = SurfaceSettings::new(spacing);
+            s.cell_size = cell_size.unwrap_or(s.cell_size);
+            s.iso_level = iso_level.unwrap_or(s.iso_level);
+            s.validate().or_raise(py)?;
+            Some(s)
+        }
+        other => {
+            return Err(argument_error(
+                py,
+                format!("mode {other:?}: use \"splats\" or \"surface\""),
+            ));
+        }
+    };
+    Ok(Look {
+        mode,
+        colour_by,
+        value_range: range,
+        colour_map: map,
+        radius,
+        settings,
+    })
+}
+
 #[pymethods]
 impl PyRenderer {
-    /// A renderer of `width × height` images.
+    /// A renderer of `width × height` images (pixels, each at least 1).
     #[new]
     #[pyo3(signature = (width = 640, height = 360))]
-    fn new(py: Python<'_>, width: u32, height: u32) -> PyResult<Self> {
+    fn new(py: Python<'_>, width: i64, height: i64) -> PyResult<Self> {
+        let side = |v: i64| u32::try_from(v).ok().filter(|&v| v > 0);
+        let (Some(w), Some(h)) = (side(width), side(height)) else {
+            return Err(argument_error(
+                py,
+                format!("renderer: image size {width}x{height}: each side must be ≥ 1 pixel"),
+            ));
+        };
         let gpu = py.detach(Gpu::new).or_raise(py)?;
-        let renderer = Renderer::new(&gpu, width, height).or_raise(py)?;
-        Ok(Self {
+        let renderer = Renderer::new(&gpu, w, h).or_raise(py)?;
+        let state = RendererState {
             renderer,
             colliders: None,
+        };
+        Ok(Self {
+            state: Mutex::new(state),
         })
     }
 
     /// The adapter that draws: name, backend, type, driver.
     #[getter]
-    fn adapter(&self) -> String {
-        self.renderer.gpu().describe()
+    fn adapter(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(self.lock(py)?.renderer.gpu().describe())
     }
 
     /// Image (width, height) in pixels.
     #[getter]
-    fn size(&self) -> (u32, u32) {
-        self.renderer.size()
+    fn size(&self, py: Python<'_>) -> PyResult<(u32, u32)> {
+        Ok(self.lock(py)?.renderer.size())
     }
 
     /// Draws `simulation` and returns the image as a new `(H, W, 4)` uint8 RGBA array.
     ///
     /// `mode` is "splats" (spheres of `radius` metres, default half the spacing) or "surface"
-    /// (marching cubes with `cell_size` metres, default half the spacing, and `iso_level`).
-    /// `colour_by` is None (water blue), "speed", "density" or "pressure", mapped through
-    /// `colour_map` over `value_range` (lo, hi), or the data's own range when None. `camera` is
-    /// a dict with eye and target (m) and optionally up, fov_y (rad), near and far (m); by
-    /// default the colliders (or the fluid, without colliders) are framed.
+    /// (marching cubes with cells of `cell_size` metres, default half the spacing, at
+    /// `iso_level`, a fluid fraction in (0, 1), default 0.5). For splats, `colour_by` is None
+    /// (water blue), "speed", "density" or "pressure", mapped through `colour_map` (viridis,
+    /// inferno, cividis, turbo) over `value_range` (lo, hi) in the quantity's SI unit, or the
+    /// data's own range when None. `camera` is a mapping with eye and target (m) and
+    /// optionally up, fov_y (rad), near and far (m); by default the colliders (or the fluid,
+    /// without colliders) are framed. Arguments that do not apply raise `ArgumentError`.
     #[pyo3(signature = (simulation, mode = "splats", colour_by = None, value_range = None,
-        colour_map = "viridis", camera = None, radius = None, cell_size = None, iso_level = 0.5))]
+        colour_map = None, camera = None, radius = None, cell_size = None, iso_level = None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
-        simulation: PyRef<'_, PySimulation>,
+        simulation: &Bound<'py, PySimulation>,
         mode: &str,
         colour_by: Option<&str>,
-        value_range: Option<(f32, f32)>,
-        colour_map: &str,
-        camera: Option<&Bound<'_, PyDict>>,
+        value_range: Option<&Bound<'py, PyAny>>,
+        colour_map: Option<&str>,
+        camera: Option<&Bound<'py, PyAny>>,
         radius: Option<f32>,
         cell_size: Option<f32>,
-        iso_level: f32,
+        iso_level: Option<f32>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let sim = &simulation.sim;
+        let sim = simulation.get().lock(py)?;
         let spacing = sim.resolution().spacing;
+        let look = look(
+            py,
+            spacing,
+            mode,
+            colour_by,
+            value_range,
+            colour_map,
+            radius,
+            cell_size,
+            iso_level,
+        )?;
+        let mut state = self.lock(py)?;
         let colliders = &sim.scene().colliders;
         let bounds = collider_bounds(colliders)
             .or_raise(py)?
             .or_else(|| particle_bounds(sim.positions()))
             .unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
-        let (w, h) = self.renderer.size();
+        let (w, h) = state.renderer.size();
         let mut frame = Frame::new(self::camera(py, camera, bounds, w as f32 / h as f32)?);
-        frame.objects = self
+        frame.objects = state
             .collider_meshes(py, colliders)?
-            .objects_of(sim)
+            .objects_of(&sim)
             .or_raise(py)?;
-        let values: Option<Vec<f32>> = match colour_by {
-            None => None,
+        let values: Option<Vec<f32>> = match look.colour_by {
             Some("speed") => Some(sim.velocities().iter().map(|v| v.length()).collect()),
             Some("density") => Some(sim.densities().to_vec()),
             Some("pressure") => Some(sim.pressures().to_vec()),
-            Some(other) => {
-                return Err(raise(
-                    py,
-                    "ArgumentError",
-                    format!("colour_by {other:?}: use None, speed, density or pressure"),
-                ));
-            }
+            _ => None,
         };
         let colouring = match &values {
             None => Colouring::Uniform(WATER),
             Some(values) => Colouring::Mapped {
                 values,
-                range: range_of(py, value_range)?,
-                map: parse_colour_map(py, colour_map)?,
+                range: look.value_range,
+                map: look.colour_map,
             },
         };
         let surface: TriangleMesh;
-        match mode {
-            "splats" => {
-                frame.splats = Some(Splats {
-                    positions: sim.positions(),
-                    radius: radius.unwrap_or(0.5 * spacing),
-                    colouring,
-                });
-            }
-            "surface" => {
-                let settings = SurfaceSettings {
-                    cell_size: cell_size.unwrap_or(0.5 * spacing),
-                    iso_level,
-                    ..SurfaceSettings::new(spacing)
-                };
-                surface = py
-                    .detach(|| reconstruct(sim.positions(), &settings))
-                    .or_raise(py)?;
-                frame.surface = Some(&surface);
-            }
-            other => {
-                return Err(raise(
-                    py,
-                    "ArgumentError",
-                    format!("mode {other:?}: use \"splats\" or \"surface\""),
-                ));
-            }
+        if let Some(settings) = &look.settings {
+            surface = py
+                .detach(|| reconstruct(sim.positions(), settings))
+                .or_raise(py)?;
+            frame.surface = Some(&surface);
+        } else {
+            debug_assert_eq!(look.mode, "splats");
+            frame.splats = Some(Splats {
+                positions: sim.positions(),
+                radius: look.radius.unwrap_or(0.5 * spacing),
+                colouring,
+            });
         }
-        let renderer = &mut self.renderer;
+        let renderer = &mut state.renderer;
         let image = py.detach(|| renderer.render(&frame)).or_raise(py)?;
         let (w, h) = (image.width as usize, image.height as usize);
         PyArray1::from_vec(py, image.rgba).reshape([h, w, 4])
     }
 
-    fn __repr__(&self) -> String {
-        let (w, h) = self.renderer.size();
-        format!("Renderer({w}x{h} on {})", self.renderer.gpu().describe())
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let state = self.lock(py)?;
+        let (w, h) = state.renderer.size();
+        Ok(format!(
+            "Renderer({w}x{h} on {})",
+            state.renderer.gpu().describe()
+        ))
     }
 }
 
 /// The fluid surface as `(vertices, faces)`: `(V, 3)` float32 metres and `(F, 3)` uint32
 /// indices, counter-clockwise seen from outside; with `normals=True`, also `(V, 3)` unit
 /// normals. `particles` is a `Simulation` (its spacing is the default) or an `(N, 3)`
-/// array-like of positions with `spacing` given. `cell_size` (default half the spacing) and
-/// `kernel_radius` (default twice the spacing) are in metres. The GIL is released.
+/// array-like of positions with `spacing` (m) given. `cell_size` (m, default half the
+/// spacing), `kernel_radius` (m, default twice the spacing) and `iso_level` (the fluid
+/// fraction in (0, 1) that is the surface) are the speed/accuracy knobs. The GIL is released.
 #[pyfunction]
 #[pyo3(signature = (particles, spacing = None, cell_size = None, kernel_radius = None,
     iso_level = 0.5, normals = false))]
@@ -267,29 +415,21 @@ pub(crate) fn surface<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     let (positions, default_spacing) = match particles.cast::<PySimulation>() {
         Ok(sim) => {
-            let sim = sim.borrow();
-            (
-                sim.sim.positions().to_vec(),
-                Some(sim.sim.resolution().spacing),
-            )
+            let sim = sim.get().lock(py)?;
+            (sim.positions().to_vec(), Some(sim.resolution().spacing))
         }
         Err(_) => (vec3s("particles", particles)?, None),
     };
     let Some(spacing) = spacing.or(default_spacing) else {
-        return Err(raise(
+        return Err(argument_error(
             py,
-            "ArgumentError",
-            "surface: give spacing (metres) with an array of positions",
+            "surface: give spacing (metres) with an array of positions".into(),
         ));
     };
     let mut settings = SurfaceSettings::new(spacing);
     settings.iso_level = iso_level;
-    if let Some(c) = cell_size {
-        settings.cell_size = c;
-    }
-    if let Some(r) = kernel_radius {
-        settings.kernel_radius = r;
-    }
+    settings.cell_size = cell_size.unwrap_or(settings.cell_size);
+    settings.kernel_radius = kernel_radius.unwrap_or(settings.kernel_radius);
     let mesh = py
         .detach(|| reconstruct(&positions, &settings))
         .or_raise(py)?;

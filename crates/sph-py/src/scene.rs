@@ -2,7 +2,7 @@
 
 use crate::errors::{OrRaise, raise};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyList, PyTuple, PyType};
+use pyo3::types::{PyDict, PyType};
 use sph_core::{Scene, presets};
 use std::path::PathBuf;
 
@@ -10,7 +10,7 @@ use std::path::PathBuf;
 /// colliders, time stepping. Field names and units are those of the Rust `Scene` (SI units);
 /// `Scene(**fields)` and `Scene.from_dict` take the same nested dicts as the TOML/JSON files.
 /// Every constructor validates and raises `ConfigError` naming each bad field.
-#[pyclass(name = "Scene", module = "sphfluid._sphfluid", from_py_object)]
+#[pyclass(name = "Scene", module = "sphfluid._sphfluid", from_py_object, frozen)]
 #[derive(Clone)]
 pub(crate) struct PyScene {
     pub(crate) scene: Scene,
@@ -21,35 +21,11 @@ fn validated(py: Python<'_>, scene: Scene) -> PyResult<PyScene> {
     Ok(PyScene { scene })
 }
 
-/// A dict as JSON text, through Python's own encoder (so any mapping of plain values works).
-/// JSON has no NaN or infinity, so those are reported first, each by its place in the scene.
+/// Scene fields (any mapping of plain data, numpy values included) as JSON text, through
+/// `sphfluid._fields`, which names every non-finite number by its place.
 pub(crate) fn dict_json(py: Python<'_>, fields: &Bound<'_, PyAny>) -> PyResult<String> {
-    let mut bad = Vec::new();
-    non_finite(fields, String::new(), &mut bad);
-    if !bad.is_empty() {
-        let lines: Vec<String> = bad
-            .iter()
-            .map(|(place, v)| format!("  - {place}: must be a finite number, got {v}"))
-            .collect();
-        return Err(raise(
-            py,
-            "ConfigError",
-            format!(
-                "invalid scene: {} problem(s)\n{}",
-                bad.len(),
-                lines.join("\n")
-            ),
-        ));
-    }
-    py.import("json")?
-        .call_method1("dumps", (fields,))
-        .map_err(|e| {
-            raise(
-                py,
-                "ConfigError",
-                format!("scene fields are not plain data: {e}"),
-            )
-        })?
+    py.import("sphfluid._fields")?
+        .call_method1("scene_json", (fields,))?
         .extract()
 }
 
@@ -95,12 +71,20 @@ impl PyScene {
         validated(py, Scene::from_json_str(text).or_raise(py)?)
     }
 
-    /// SPlisHSPlasH's dam break: a 0.4 m cube of `particles` particles in the corner of a
-    /// 1.6 × 0.67 × 0.6 m tank, Müller's state equation with viscosity.
+    /// SPlisHSPlasH's dam break: a 0.4 m cube of about `particles` particles (a whole cube
+    /// of them, at least 1) in the corner of a 1.6 × 0.67 × 0.6 m tank, Müller's state equation
+    /// with viscosity.
     #[classmethod]
     #[pyo3(signature = (particles = 10_000))]
-    fn dam_break(_cls: &Bound<'_, PyType>, py: Python<'_>, particles: usize) -> PyResult<Self> {
-        validated(py, presets::dam_break(particles))
+    fn dam_break(_cls: &Bound<'_, PyType>, py: Python<'_>, particles: i64) -> PyResult<Self> {
+        let Some(n) = usize::try_from(particles).ok().filter(|&n| n >= 1) else {
+            return Err(raise(
+                py,
+                "ArgumentError",
+                format!("particles must be at least 1, got {particles}"),
+            ));
+        };
+        validated(py, presets::dam_break(n))
     }
 
     /// The column of Martin & Moyce (1952): width 0.05715 m, twice as high, `depth` metres deep,
@@ -141,24 +125,32 @@ impl PyScene {
         self.scene == other.scene
     }
 
+    /// Pickling and copying go through the JSON form.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_json = slf.get_type().getattr("from_json")?;
+        Ok((from_json, (slf.get().to_json(),)))
+    }
+
     fn __repr__(&self) -> String {
         let s = &self.scene;
-        let mut terms = Vec::new();
-        if s.viscosity.is_some() {
-            terms.push("viscosity");
-        }
-        if s.surface_tension.is_some() {
-            terms.push("surface_tension");
-        }
-        if s.interaction.is_some() {
-            terms.push("interaction");
-        }
-        let spacing = s.fluid.spacing.map_or_else(
-            || format!("particles={:?}", s.fluid.particles),
-            |d| format!("spacing={d}"),
-        );
+        let terms: Vec<&str> = [
+            ("viscosity", s.viscosity.is_some()),
+            ("surface_tension", s.surface_tension.is_some()),
+            ("interaction", s.interaction.is_some()),
+        ]
+        .iter()
+        .filter(|t| t.1)
+        .map(|t| t.0)
+        .collect();
+        let resolution = match (s.fluid.spacing, s.fluid.particles) {
+            (Some(d), _) => format!("spacing={d} m"),
+            (None, Some(n)) => format!("particles={n}"),
+            (None, None) => format!("spacing={} m", sph_core::scene::DEFAULT_SPACING),
+        };
         format!(
-            "Scene({spacing}, pressure={}, terms=[{}], blocks={}, emitters={}, colliders={})",
+            "Scene({resolution}, rest_density={} kg/m³, pressure={}, terms=[{}], blocks={}, \
+             emitters={}, colliders={})",
+            s.fluid.rest_density,
             pressure_model(s),
             terms.join(", "),
             s.blocks.len(),
@@ -174,33 +166,4 @@ fn pressure_model(s: &Scene) -> String {
         .ok()
         .and_then(|v| v.get("model").and_then(|m| m.as_str().map(str::to_owned)))
         .unwrap_or_default()
-}
-
-/// Collects the places (`fluid.rest_density`, `blocks[0].velocity[1]`) of non-finite floats.
-fn non_finite(value: &Bound<'_, PyAny>, place: String, bad: &mut Vec<(String, f64)>) {
-    let join = |key: String| {
-        if place.is_empty() {
-            key
-        } else {
-            format!("{place}.{key}")
-        }
-    };
-    if let Ok(f) = value.cast::<PyFloat>() {
-        let v = f.value();
-        if !v.is_finite() {
-            bad.push((place, v));
-        }
-    } else if let Ok(d) = value.cast::<PyDict>() {
-        for (k, v) in d.iter() {
-            non_finite(&v, join(k.to_string()), bad);
-        }
-    } else if let Ok(items) = value.cast::<PyList>() {
-        for (i, v) in items.iter().enumerate() {
-            non_finite(&v, format!("{place}[{i}]"), bad);
-        }
-    } else if let Ok(items) = value.cast::<PyTuple>() {
-        for (i, v) in items.iter().enumerate() {
-            non_finite(&v, format!("{place}[{i}]"), bad);
-        }
-    }
 }

@@ -9,132 +9,217 @@ use pyo3::types::{PyDict, PyString};
 use sph_core::forces::Interaction;
 use sph_core::{Scene, Simulation};
 use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 /// A running simulation of one scene. Array properties return new numpy arrays (one copy
 /// each call), so they never alias memory the simulation reallocates; setters copy in. Every
-/// method that fails raises a `sphfluid.SphError` and leaves the simulation as it was.
-#[pyclass(name = "Simulation", module = "sphfluid._sphfluid")]
+/// method that fails raises a `sphfluid.SphError` and leaves the simulation as it was. While
+/// one thread steps it, calls from other threads raise `SimulationError` rather than wait.
+#[pyclass(name = "Simulation", module = "sphfluid._sphfluid", frozen)]
 pub(crate) struct PySimulation {
-    pub(crate) sim: Simulation,
+    sim: Mutex<Simulation>,
 }
 
-/// A scene from a `Scene`, a dict of fields, or a path to a TOML/JSON file.
+/// Triples go to Python as tuples.
+type Triple = (f32, f32, f32);
+
+fn triple(v: glam::Vec3) -> Triple {
+    (v.x, v.y, v.z)
+}
+
+/// A scene from a `Scene`, a mapping of fields, or a path to a TOML/JSON file.
 fn scene_of(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
     if let Ok(s) = scene.cast::<PyScene>() {
-        return Ok(s.borrow().scene.clone());
-    }
-    if scene.cast::<PyDict>().is_ok() {
-        return Scene::from_json_str(&dict_json(py, scene)?).or_raise(py);
+        return Ok(s.get().scene.clone());
     }
     if scene.cast::<PyString>().is_ok() || scene.hasattr("__fspath__")? {
         let path: PathBuf = scene.extract()?;
         return Scene::from_path(&path).or_raise(py);
     }
+    if scene.hasattr("keys")? {
+        return Scene::from_json_str(&dict_json(py, scene)?).or_raise(py);
+    }
     Err(raise(
         py,
         "ArrayTypeError",
         format!(
-            "a simulation needs a Scene, a dict of scene fields or a scene file path, got {}",
+            "a simulation needs a Scene, a mapping of scene fields or a scene file path, got {}",
             scene.get_type().name()?
         ),
     ))
 }
 
+/// A collider index from any Python integer; negative ones count from the end.
+fn collider_index(py: Python<'_>, sim: &Simulation, index: i64) -> PyResult<usize> {
+    let count = sim.collider_count() as i64;
+    let i = if index < 0 { index + count } else { index };
+    if (0..count).contains(&i) {
+        Ok(i as usize)
+    } else {
+        Err(raise(
+            py,
+            "ArgumentError",
+            format!("collider index {index} is out of range: the scene has {count} colliders"),
+        ))
+    }
+}
+
+impl PySimulation {
+    /// The simulation, or `SimulationError` if another thread holds it.
+    pub(crate) fn lock(&self, py: Python<'_>) -> PyResult<MutexGuard<'_, Simulation>> {
+        match self.sim.try_lock() {
+            Ok(guard) => Ok(guard),
+            Err(TryLockError::Poisoned(poisoned)) => Ok(poisoned.into_inner()),
+            Err(TryLockError::WouldBlock) => Err(raise(
+                py,
+                "SimulationError",
+                "the simulation is busy in another thread (stepping or drawing it); call again \
+                 when that call has returned",
+            )),
+        }
+    }
+
+    /// Runs `f` on the simulation with the GIL released.
+    fn detached<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Simulation) -> T + Send,
+    ) -> PyResult<T> {
+        let mut guard = self.lock(py)?;
+        let sim: &mut Simulation = &mut guard;
+        Ok(py.detach(|| f(sim)))
+    }
+
+    /// Advances to `target` without the GIL, stopping between substeps on Ctrl-C.
+    fn advance_interruptibly(&self, py: Python<'_>, target: f64) -> PyResult<()> {
+        let mut interrupted = None;
+        let result = self.detached(py, |sim| {
+            sim.advance_to_while(target, || match Python::attach(|py| py.check_signals()) {
+                Ok(()) => true,
+                Err(e) => {
+                    interrupted = Some(e);
+                    false
+                }
+            })
+            .map(|_| ())
+        })?;
+        if let Some(e) = interrupted {
+            return Err(e);
+        }
+        result.or_raise(py)
+    }
+}
+
 #[pymethods]
 impl PySimulation {
-    /// Builds the simulation of `scene` (a `Scene`, a dict of fields, or a TOML/JSON path),
+    /// Builds the simulation of `scene` (a `Scene`, a mapping of fields, or a TOML/JSON path),
     /// validating every field first.
     #[new]
     fn new(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Self> {
         let scene = scene_of(py, scene)?;
         let sim = py.detach(|| Simulation::new(scene)).or_raise(py)?;
-        Ok(Self { sim })
+        Ok(Self {
+            sim: Mutex::new(sim),
+        })
     }
 
     /// One step of `dt` seconds, refused with `TimeStepError` beyond the stability limits.
     /// The GIL is released while it runs.
-    fn step(&mut self, py: Python<'_>, dt: f32) -> PyResult<()> {
-        let sim = &mut self.sim;
-        py.detach(|| sim.step(dt).map(|_| ())).or_raise(py)
+    fn step(&self, py: Python<'_>, dt: f32) -> PyResult<()> {
+        self.detached(py, |sim| sim.step(dt).map(|_| ()))?
+            .or_raise(py)
     }
 
-    /// Advances by `duration` seconds in adaptive substeps. The GIL is released.
-    fn advance(&mut self, py: Python<'_>, duration: f64) -> PyResult<()> {
-        let sim = &mut self.sim;
-        py.detach(|| sim.advance(duration).map(|_| ())).or_raise(py)
+    /// Advances by `duration` seconds in adaptive substeps. The GIL is released; Ctrl-C stops
+    /// it between substeps (raising `KeyboardInterrupt`, the simulation at the last substep).
+    fn advance(&self, py: Python<'_>, duration: f64) -> PyResult<()> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(raise(
+                py,
+                "ArgumentError",
+                format!("duration must be a finite number ≥ 0 s, got {duration}"),
+            ));
+        }
+        let target = self.lock(py)?.time() + duration;
+        self.advance_interruptibly(py, target)
     }
 
-    /// Advances to simulated time `time` (seconds) in adaptive substeps. The GIL is released.
-    fn advance_to(&mut self, py: Python<'_>, time: f64) -> PyResult<()> {
-        let sim = &mut self.sim;
-        py.detach(|| sim.advance_to(time).map(|_| ())).or_raise(py)
+    /// Advances to simulated time `time` (seconds) in adaptive substeps, like `advance`.
+    fn advance_to(&self, py: Python<'_>, time: f64) -> PyResult<()> {
+        self.advance_interruptibly(py, time)
     }
 
     /// Simulated time in seconds.
     #[getter]
-    fn time(&self) -> f64 {
-        self.sim.time()
+    fn time(&self, py: Python<'_>) -> PyResult<f64> {
+        Ok(self.lock(py)?.time())
     }
 
-    fn __len__(&self) -> usize {
-        self.sim.len()
+    fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
+        Ok(self.lock(py)?.len())
     }
 
     /// A copy of the scene being simulated.
     #[getter]
-    fn scene(&self) -> PyScene {
-        PyScene {
-            scene: self.sim.scene().clone(),
-        }
+    fn scene(&self, py: Python<'_>) -> PyResult<PyScene> {
+        Ok(PyScene {
+            scene: self.lock(py)?.scene().clone(),
+        })
+    }
+
+    /// The particle spacing in metres the scene resolves to.
+    #[getter]
+    fn spacing(&self, py: Python<'_>) -> PyResult<f32> {
+        Ok(self.lock(py)?.resolution().spacing)
     }
 
     /// Particle positions in metres: a new `(N, 3)` float32 array.
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        vec3_array(py, self.sim.positions())
+        vec3_array(py, self.lock(py)?.positions())
     }
 
     /// Particle velocities in m/s: a new `(N, 3)` float32 array.
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        vec3_array(py, self.sim.velocities())
+        vec3_array(py, self.lock(py)?.velocities())
     }
 
     /// Particle densities in kg/m³: a new `(N,)` float32 array.
     #[getter]
-    fn densities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        PyArray1::from_slice(py, self.sim.densities())
+    fn densities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        Ok(PyArray1::from_slice(py, self.lock(py)?.densities()))
     }
 
     /// Particle pressures in Pa: a new `(N,)` float32 array.
     #[getter]
-    fn pressures<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        PyArray1::from_slice(py, self.sim.pressures())
+    fn pressures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        Ok(PyArray1::from_slice(py, self.lock(py)?.pressures()))
     }
 
     /// Stable particle ids (storage is re-sorted every step): a new `(N,)` uint32 array.
     #[getter]
-    fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        PyArray1::from_slice(py, self.sim.ids())
+    fn ids<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u32>>> {
+        Ok(PyArray1::from_slice(py, self.lock(py)?.ids()))
     }
 
     /// Replaces every position (an `(N, 3)` array-like of float32/float64, metres, finite).
-    fn set_positions(&mut self, py: Python<'_>, positions: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_positions(&self, py: Python<'_>, positions: &Bound<'_, PyAny>) -> PyResult<()> {
         let p = vec3s("positions", positions)?;
-        self.sim.set_positions(&p).or_raise(py)
+        self.lock(py)?.set_positions(&p).or_raise(py)
     }
 
     /// Replaces every velocity (an `(N, 3)` array-like, m/s, finite).
-    fn set_velocities(&mut self, py: Python<'_>, velocities: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_velocities(&self, py: Python<'_>, velocities: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = vec3s("velocities", velocities)?;
-        self.sim.set_velocities(&v).or_raise(py)
+        self.lock(py)?.set_velocities(&v).or_raise(py)
     }
 
     /// Adds particles at `positions` (`(M, 3)`, metres) with `velocities` (`(M, 3)`, m/s; at
     /// rest if omitted); returns the range of ids they get as `(first, end)`.
     #[pyo3(signature = (positions, velocities = None))]
     fn add_particles(
-        &mut self,
+        &self,
         py: Python<'_>,
         positions: &Bound<'_, PyAny>,
         velocities: Option<&Bound<'_, PyAny>>,
@@ -144,16 +229,18 @@ impl PySimulation {
             Some(v) => vec3s("velocities", v)?,
             None => vec![glam::Vec3::ZERO; p.len()],
         };
-        let ids = self.sim.add_particles(&p, &v).or_raise(py)?;
+        let ids = self.lock(py)?.add_particles(&p, &v).or_raise(py)?;
         Ok((ids.start, ids.end))
     }
 
-    /// The diagnostics of the last step as a dict: time (s), dt (s), limit, steps, substeps,
-    /// particles, mean/max density error (fractions of ρ₀), kinetic energy (J), max speed
-    /// (m/s), mean neighbours, emitted, removed.
+    /// The diagnostics of the last call as a dict: `time` (s), `dt` (s, the last substep),
+    /// `limit` (what bounded it: acoustic, viscous, body_force, capillary, max_dt, remaining or
+    /// fixed), `steps` (all so far), `substeps` (in the last call), `particles`,
+    /// `mean_density_error` and `max_density_error` (fractions of ρ₀), `kinetic_energy` (J),
+    /// `max_speed` (m/s), `mean_neighbours`, `emitted` and `removed` (particles, in total).
     #[getter]
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let text = serde_json::to_string(self.sim.diagnostics())
+        let text = serde_json::to_string(self.lock(py)?.diagnostics())
             .map_err(|e| raise(py, "SimulationError", e.to_string()))?;
         py.import("json")?.call_method1("loads", (text,))
     }
@@ -161,7 +248,7 @@ impl PySimulation {
     /// The largest stable step (s) for each limit, as a dict keyed by the limit's name.
     fn time_step_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
-        for (limit, dt) in self.sim.time_step_limits() {
+        for (limit, dt) in self.lock(py)?.time_step_limits() {
             let name = serde_json::to_value(limit)
                 .ok()
                 .and_then(|v| v.as_str().map(str::to_owned))
@@ -171,14 +258,15 @@ impl PySimulation {
         Ok(dict)
     }
 
-    /// The interaction field as a dict (position m, radius m, strength m/s²), or None.
+    /// The interaction field as a dict (position m as a tuple, radius m, strength m/s²), or
+    /// None.
     #[getter]
     fn interaction<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.sim
+        self.lock(py)?
             .interaction()
             .map(|i| {
                 let dict = PyDict::new(py);
-                dict.set_item("position", i.position.to_array())?;
+                dict.set_item("position", triple(i.position))?;
                 dict.set_item("radius", i.radius)?;
                 dict.set_item("strength", i.strength)?;
                 Ok(dict)
@@ -187,9 +275,9 @@ impl PySimulation {
     }
 
     /// Sets the interaction field (the paper's mouse force): centre `position` (m), `radius`
-    /// (m), `strength` (m/s² at the centre; positive attracts, negative repels).
+    /// (m, > 0), `strength` (m/s² at the centre; positive attracts, negative repels).
     fn set_interaction(
-        &mut self,
+        &self,
         py: Python<'_>,
         position: &Bound<'_, PyAny>,
         radius: f32,
@@ -201,76 +289,92 @@ impl PySimulation {
             radius,
             strength,
         };
-        self.sim.set_interaction(Some(field)).or_raise(py)
+        self.lock(py)?
+            .set_interaction(Some(field))
+            .map_err(|e| raise(py, "ArgumentError", e.to_string()))
     }
 
     /// Removes the interaction field.
-    fn clear_interaction(&mut self, py: Python<'_>) -> PyResult<()> {
-        self.sim.set_interaction(None).or_raise(py)
+    fn clear_interaction(&self, py: Python<'_>) -> PyResult<()> {
+        self.lock(py)?.set_interaction(None).or_raise(py)
     }
 
     /// Moves the interaction field's centre to `position` (m).
-    fn move_interaction(&mut self, py: Python<'_>, position: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn move_interaction(&self, py: Python<'_>, position: &Bound<'_, PyAny>) -> PyResult<()> {
         let position = vec3("position", position)?;
-        self.sim.move_interaction(position).or_raise(py)
+        self.lock(py)?.move_interaction(position).or_raise(py)
     }
 
     /// How many colliders the scene has.
     #[getter]
-    fn collider_count(&self) -> usize {
-        self.sim.collider_count()
+    fn collider_count(&self, py: Python<'_>) -> PyResult<usize> {
+        Ok(self.lock(py)?.collider_count())
     }
 
-    /// Collider `index`'s pose: (translation m, rotation vector rad), as tuples.
-    fn collider_pose(&self, py: Python<'_>, index: usize) -> PyResult<([f32; 3], [f32; 3])> {
-        let pose = self.sim.collider_pose(index).or_raise(py)?;
-        let rotation = pose.rotation.to_scaled_axis();
-        Ok((pose.translation.to_array(), rotation.to_array()))
+    /// Collider `index`'s pose: (translation m, rotation vector rad) as tuples; negative
+    /// indices count from the end.
+    fn collider_pose(&self, py: Python<'_>, index: i64) -> PyResult<(Triple, Triple)> {
+        let sim = self.lock(py)?;
+        let pose = sim
+            .collider_pose(collider_index(py, &sim, index)?)
+            .or_raise(py)?;
+        Ok((
+            triple(pose.translation),
+            triple(pose.rotation.to_scaled_axis()),
+        ))
     }
 
     /// Moves collider `index` to `translation` (m) turned by `rotation` (axis × angle, rad).
     #[pyo3(signature = (index, translation, rotation = None))]
     fn set_collider_pose(
-        &mut self,
+        &self,
         py: Python<'_>,
-        index: usize,
+        index: i64,
         translation: &Bound<'_, PyAny>,
         rotation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let t = vec3("translation", translation)?;
         let r = rotation.map_or(Ok(glam::Vec3::ZERO), |r| vec3("rotation", r))?;
-        self.sim.set_collider_pose(index, t, r).or_raise(py)
+        let mut sim = self.lock(py)?;
+        let i = collider_index(py, &sim, index)?;
+        sim.set_collider_pose(i, t, r).or_raise(py)
     }
 
-    /// Collider `index`'s velocity: (linear m/s, angular rad/s), as tuples.
-    fn collider_velocity(&self, py: Python<'_>, index: usize) -> PyResult<([f32; 3], [f32; 3])> {
-        let (linear, angular) = self.sim.collider_velocity(index).or_raise(py)?;
-        Ok((linear.to_array(), angular.to_array()))
+    /// Collider `index`'s velocity: (linear m/s, angular rad/s) as tuples.
+    fn collider_velocity(&self, py: Python<'_>, index: i64) -> PyResult<(Triple, Triple)> {
+        let sim = self.lock(py)?;
+        let (linear, angular) = sim
+            .collider_velocity(collider_index(py, &sim, index)?)
+            .or_raise(py)?;
+        Ok((triple(linear), triple(angular)))
     }
 
     /// Sets collider `index`'s velocity: `linear` (m/s) and `angular` (rad/s, about its origin).
     #[pyo3(signature = (index, linear, angular = None))]
     fn set_collider_velocity(
-        &mut self,
+        &self,
         py: Python<'_>,
-        index: usize,
+        index: i64,
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let l = vec3("linear", linear)?;
         let a = angular.map_or(Ok(glam::Vec3::ZERO), |a| vec3("angular", a))?;
-        self.sim.set_collider_velocity(index, l, a).or_raise(py)
+        let mut sim = self.lock(py)?;
+        let i = collider_index(py, &sim, index)?;
+        sim.set_collider_velocity(i, l, a).or_raise(py)
     }
 
-    fn __repr__(&self) -> String {
-        let d = self.sim.diagnostics();
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let sim = self.lock(py)?;
+        let d = sim.diagnostics();
+        Ok(format!(
             "Simulation(particles={}, time={:.6} s, steps={}, dt={:.3e} s, max_speed={:.3} m/s)",
-            self.sim.len(),
-            self.sim.time(),
+            sim.len(),
+            sim.time(),
             d.steps,
             d.dt,
             d.max_speed
-        )
+        ))
     }
 }

@@ -1,8 +1,13 @@
 """The Python module: scenes, stepping, arrays, errors, threads, rendering, and parity with
 the Rust library."""
 
+import _thread
+import copy
+import doctest
 import pathlib
+import pickle
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -120,7 +125,7 @@ BAD_ARRAYS = [
     (lambda n: np.zeros((3, n), np.float32).T, sphfluid.ArgumentError, "C-contiguous"),
     (lambda n: np.full((n, 3), np.nan, np.float32), sphfluid.ArgumentError, "finite"),
     (lambda n: [[1, 2], [3]], sphfluid.ArrayTypeError, "cannot be read as an array"),
-    (lambda n: "positions", sphfluid.ArrayTypeError, "dtype <U9"),
+    (lambda n: "positions", sphfluid.ArrayTypeError, "could not convert string"),
 ]
 
 
@@ -156,14 +161,18 @@ def test_the_interaction_field_and_kinematic_colliders_are_set_between_steps(sim
     sim.advance(0.01)
     sim.clear_interaction()
     assert sim.interaction is None
-    with pytest.raises(sphfluid.ConfigError, match="interaction.radius"):
+    with pytest.raises(sphfluid.ArgumentError, match="interaction.radius"):
         sim.set_interaction([0, 0, 0], radius=-1.0, strength=1.0)
     sim.set_collider_velocity(0, [0.1, 0.0, 0.0])
     sim.set_collider_pose(0, [0.101, 0.1, 0.05], rotation=[0.0, 0.0, 0.0])
     assert sim.collider_pose(0)[0] == pytest.approx((0.101, 0.1, 0.05))
     assert sim.collider_velocity(0)[0] == pytest.approx((0.1, 0.0, 0.0))
-    with pytest.raises(sphfluid.ArgumentError, match="collider"):
-        sim.set_collider_pose(5, [0, 0, 0])
+    assert sim.collider_pose(-1) == sim.collider_pose(0)
+    for index in (5, -2, 2**70):
+        with pytest.raises((sphfluid.ArgumentError, OverflowError), match="collider|int"):
+            sim.set_collider_pose(index, [0, 0, 0])
+    with pytest.raises(sphfluid.ArgumentError, match="out of range"):
+        sim.collider_velocity(3)
     with pytest.raises(sphfluid.ArrayTypeError, match="three numbers"):
         sim.move_interaction([1.0, 2.0])
 
@@ -282,3 +291,98 @@ def test_every_exception_is_an_sph_error_and_a_builtin():
         assert issubclass(cls, sphfluid.SphError)
         if cls is not sphfluid.SphError:
             assert issubclass(cls, (ValueError, TypeError, RuntimeError, OSError)), name
+
+
+# Robustness
+
+
+def test_scenes_pickle_and_copy_and_the_package_docstring_runs():
+    scene = sphfluid.Scene.from_dict(SMALL)
+    assert pickle.loads(pickle.dumps(scene)) == scene and copy.deepcopy(scene) == scene
+    assert doctest.testmod(sphfluid).failed == 0
+    with pytest.raises(sphfluid.ArgumentError, match="at least 1"):
+        sphfluid.Scene.dam_break(particles=0)
+
+
+def test_scene_dicts_take_numpy_values_and_refuse_cycles_without_crashing():
+    fields = dict(SMALL, gravity=np.array([0.0, -9.81, 0.0]), fluid={"spacing": np.float32(0.01)})
+    assert len(sphfluid.Simulation(fields)) == 1000
+    cyclic = {}
+    cyclic["fluid"] = cyclic
+    with pytest.raises(sphfluid.ConfigError, match="nested too deeply"):
+        sphfluid.Scene.from_dict(cyclic)
+    deep = [0.0]
+    for _ in range(100_000):
+        deep = [deep]
+    with pytest.raises(sphfluid.ConfigError):
+        sphfluid.Scene.from_dict({"gravity": deep})
+    with pytest.raises(sphfluid.ConfigError, match="not scene data"):
+        sphfluid.Scene.from_dict({"gravity": object()})
+
+
+def test_array_likes_of_any_byte_order_and_alignment_are_read(sim):
+    n = len(sim)
+    target = sim.positions + 0.001
+    sim.set_positions(target.astype(">f8"))
+    assert np.array_equal(sim.positions, target)
+    raw = np.zeros(n * 12 + 1, np.uint8)[1:].view("<f4").reshape(n, 3)  # misaligned
+    raw[:] = target
+    sim.set_positions(raw)
+    assert np.array_equal(sim.positions, target)
+    first, end = sim.add_particles([[0, 0, 0]])  # integers in a list are numbers
+    assert end == first + 1
+    masked = np.ma.masked_array(np.zeros((1, 3)), mask=[[True, False, False]])
+    with pytest.raises(sphfluid.ArrayTypeError, match="masked"):
+        sim.add_particles(masked)
+
+
+def test_calls_while_another_thread_steps_raise_instead_of_waiting_or_crashing():
+    s = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=8000))
+    worker = threading.Thread(target=s.advance, args=(0.2,))
+    worker.start()
+    time.sleep(0.2)
+    busy = 0
+    for call in (lambda: s.positions, lambda: len(s), lambda: sphfluid.surface(s)):
+        try:
+            call()
+        except sphfluid.SimulationError as e:
+            assert "busy" in str(e)
+            busy += 1
+    worker.join()
+    assert busy == 3, "the calls did not see the simulation busy"
+    assert s.time == pytest.approx(0.2) and len(s.positions) == len(s)
+
+
+def test_ctrl_c_stops_advance_between_substeps():
+    s = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=4000))
+    threading.Timer(0.3, _thread.interrupt_main).start()
+    with pytest.raises(KeyboardInterrupt):
+        s.advance(100.0)
+    assert 0.0 < s.time < 100.0
+    s.step(stable_dt(s))  # still usable
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"radius": 0.01, "mode": "surface"}, "radius"),
+        ({"iso_level": 0.3}, "iso_level"),
+        ({"colour_map": "turbo"}, "colour_map only apply with colour_by"),
+        ({"camera": [1, 2, 3]}, "mapping"),
+        ({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], "fov_y": "wide"}}, "fov_y"),
+        ({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], 5: 1}}, "no field 5"),
+        ({"mode": "surface", "iso_level": 1.5}, "iso_level"),
+    ],
+)
+def test_arguments_that_do_not_apply_or_are_malformed_are_refused(sim, kwargs, words):
+    with pytest.raises(sphfluid.ArgumentError, match=words):
+        sphfluid.Renderer(32, 24).render(sim, **kwargs)
+
+
+def test_value_ranges_may_be_any_pair_and_bad_sizes_are_argument_errors(sim):
+    r = sphfluid.Renderer(32, 24)
+    for pair in ([0.0, 1.0], np.array([0.0, 1.0]), (0, 1)):
+        assert r.render(sim, colour_by="speed", value_range=pair).shape == (24, 32, 4)
+    for w, h in [(-1, 10), (0, 10), (2**40, 1)]:
+        with pytest.raises(sphfluid.ArgumentError, match="size"):
+            sphfluid.Renderer(w, h)

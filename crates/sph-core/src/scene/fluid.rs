@@ -4,6 +4,9 @@ use super::validate::{ABSURD, Problems};
 use crate::kernel::Poly6;
 use serde::{Deserialize, Serialize};
 
+/// The spacing (m) of a fluid that gives neither `spacing` nor `particles`.
+pub const DEFAULT_SPACING: f32 = 0.02;
+
 /// The fluid, described by what a user knows: rest density and particle spacing (or a particle
 /// count for the blocks). Mass and support radius follow unless given explicitly.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -11,7 +14,8 @@ use serde::{Deserialize, Serialize};
 pub struct Fluid {
     /// Rest density `ρ₀` in kg/m³.
     pub rest_density: f32,
-    /// Lattice spacing `d` of the particles in metres. Give this or `particles`.
+    /// Lattice spacing `d` of the particles in metres. Give this or `particles`; with neither,
+    /// [`DEFAULT_SPACING`].
     pub spacing: Option<f32>,
     /// Total particle count wanted in the scene's blocks; the spacing follows from their volume.
     pub particles: Option<usize>,
@@ -28,7 +32,7 @@ impl Default for Fluid {
     fn default() -> Self {
         Self {
             rest_density: 1000.0,
-            spacing: Some(0.02),
+            spacing: None,
             particles: None,
             support_ratio: 2.0,
             support_radius: None,
@@ -60,7 +64,7 @@ impl Fluid {
             (None, Some(0)) => p.push("fluid.particles", "must be at least 1"),
             (None, Some(_)) => {}
             (Some(_), Some(_)) => p.push("fluid", "give either `spacing` or `particles`, not both"),
-            (None, None) => p.push("fluid", "give `spacing` (metres) or `particles` (a count)"),
+            (None, None) => {}
         }
         p.in_range("fluid.support_ratio", self.support_ratio, 1.0 + 1e-3, 10.0);
         if let Some(h) = self.support_radius {
@@ -83,10 +87,11 @@ impl Fluid {
     /// Resolves spacing, support, mass and radius, given the total volume of the blocks (m³)
     /// for a `particles` count. Call after validation.
     pub fn resolve(&self, block_volume: f32) -> Resolution {
-        let spacing = self.spacing.unwrap_or_else(|| {
-            let particles = self.particles.unwrap_or(1).max(1);
-            (block_volume / particles as f32).cbrt()
-        });
+        let spacing = match (self.spacing, self.particles) {
+            (Some(d), _) => d,
+            (None, Some(n)) => (block_volume / n.max(1) as f32).cbrt(),
+            (None, None) => DEFAULT_SPACING,
+        };
         let h = self.support_radius.unwrap_or(self.support_ratio * spacing);
         let mass = self
             .mass

@@ -11,7 +11,7 @@ pub mod validate;
 
 pub use block::{Block, Region};
 pub use emitter::Emitter;
-pub use fluid::{Fluid, Resolution, lattice_mass};
+pub use fluid::{DEFAULT_SPACING, Fluid, Resolution, lattice_mass};
 
 use crate::boundary::Collider;
 use crate::error::SphError;

@@ -187,5 +187,6 @@ pub(crate) fn max_length(values: &[Vec3]) -> f32 {
 /// A sum whose rounding does not depend on the thread count: sequential, in storage order, in
 /// f64. It is O(N) once per step, far below the neighbour passes, and allocates nothing.
 pub(crate) fn deterministic_sum<T>(values: &[T], f: impl Fn(&T) -> f64) -> f64 {
-    values.iter().map(f).sum()
+    // Folded from +0.0: `Sum` starts from −0.0, which an empty sum would report.
+    values.iter().map(f).fold(0.0, |a, b| a + b)
 }

@@ -45,6 +45,17 @@ impl Simulation {
     /// Advances to simulated time `target` (s) in adaptive substeps. If a substep fails, the
     /// simulation stays at the end of the last good substep and the error is returned.
     pub fn advance_to(&mut self, target: f64) -> Result<&super::Diagnostics> {
+        self.advance_to_while(target, || true)
+    }
+
+    /// [`Simulation::advance_to`], asking `keep_going` before every substep: when it answers
+    /// false the simulation stops at the end of the last substep, short of `target` (an
+    /// interactive caller's Ctrl-C). The substeps taken are the same as without it.
+    pub fn advance_to_while(
+        &mut self,
+        target: f64,
+        mut keep_going: impl FnMut() -> bool,
+    ) -> Result<&super::Diagnostics> {
         if !(target.is_finite() && target >= self.time) {
             return Err(SphError::argument(
                 "target",
@@ -56,6 +67,10 @@ impl Simulation {
         }
         let mut substeps = 0u32;
         while target - self.time > SNAP * target.abs().max(1.0) {
+            if !keep_going() {
+                self.diagnostics.substeps = substeps;
+                return Ok(&self.diagnostics);
+            }
             self.prepare();
             let (limit, dt) = self.adaptive_dt(target - self.time);
             self.finish(dt, limit)?;

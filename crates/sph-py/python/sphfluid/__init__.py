@@ -2,10 +2,10 @@
 Charypar & Gross (SCA 2003), with headless rendering. All units are SI.
 
 >>> import sphfluid
->>> sim = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=2000))
+>>> sim = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=1000))
 >>> sim.advance(0.1)
 >>> sim.positions.shape
-(2000, 3)
+(1000, 3)
 """
 
 from ._sphfluid import Renderer, Scene, Simulation, __version__, save_png, surface

@@ -1,7 +1,7 @@
 """Type stubs for the compiled part of sphfluid (hand-written; checked by mypy.stubtest)."""
 
 import os
-from typing import Any, Literal, Mapping, Optional, Sequence, Tuple, Union, final, overload
+from typing import Any, ClassVar, Literal, Mapping, Optional, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -35,6 +35,8 @@ class Scene:
     def to_toml(self) -> str: ...
     def to_json(self) -> str: ...
     def __eq__(self, value: object, /) -> bool: ...
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
 
 @final
 class Simulation:
@@ -51,6 +53,8 @@ class Simulation:
     def __len__(self) -> int: ...
     @property
     def scene(self) -> Scene: ...
+    @property
+    def spacing(self) -> float: ...
     @property
     def positions(self) -> npt.NDArray[np.float32]: ...
     @property
@@ -103,12 +107,12 @@ class Renderer:
         simulation: Simulation,
         mode: Literal["splats", "surface"] = "splats",
         colour_by: Optional[Literal["speed", "density", "pressure"]] = None,
-        value_range: Optional[Tuple[float, float]] = None,
-        colour_map: Literal["viridis", "inferno", "cividis", "turbo"] = "viridis",
+        value_range: Optional[Sequence[float]] = None,
+        colour_map: Optional[Literal["viridis", "inferno", "cividis", "turbo"]] = None,
         camera: Optional[Mapping[str, Any]] = None,
         radius: Optional[float] = None,
         cell_size: Optional[float] = None,
-        iso_level: float = 0.5,
+        iso_level: Optional[float] = None,
     ) -> npt.NDArray[np.uint8]: ...
 
 @overload
@@ -130,4 +134,16 @@ def surface(
     *,
     normals: Literal[True],
 ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32]]: ...
+@overload
+def surface(
+    particles: Union[Simulation, _ArrayLike],
+    spacing: Optional[float] = None,
+    cell_size: Optional[float] = None,
+    kernel_radius: Optional[float] = None,
+    iso_level: float = 0.5,
+    normals: bool = False,
+) -> Union[
+    Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32]],
+    Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32]],
+]: ...
 def save_png(image: npt.NDArray[np.uint8], path: Union[str, "os.PathLike[str]"]) -> None: ...

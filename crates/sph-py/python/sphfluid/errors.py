@@ -18,7 +18,8 @@ class ArgumentError(SphError, ValueError):
 
 
 class ArrayTypeError(SphError, TypeError):
-    """An array of the wrong element type (or something that is not an array at all)."""
+    """An argument of the wrong type: an array of the wrong element type, something that is not
+    an array, a vector or a scene at all."""
 
 
 class TimeStepError(SphError, ValueError):
