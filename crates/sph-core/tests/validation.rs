@@ -278,15 +278,18 @@ fn zero_and_one_particle_scenes_run() {
 /// giving only `particles` was refused as giving both.
 #[test]
 fn a_fluid_with_only_a_particle_count_is_accepted() {
-    let mut scene = Scene::from_toml_str(GOOD).unwrap();
+    let with_spacing = Scene::from_toml_str(GOOD).unwrap();
+    let d = with_spacing.fluid.spacing.unwrap();
+    let mut scene = with_spacing.clone();
     scene.fluid.spacing = None;
-    scene.fluid.particles = Some(500);
-    let text = scene.to_toml_string();
-    let parsed = Scene::from_toml_str(&text).unwrap();
+    // The count whose spacing, from the block volume, is the GOOD scene's.
+    scene.fluid.particles = Some((scene.block_volume() / d.powi(3)).round() as usize);
+    let parsed = Scene::from_toml_str(&scene.to_toml_string()).unwrap();
     parsed.validate().unwrap();
     assert_eq!(parsed.fluid.spacing, None);
-    let sim = sph_core::Simulation::new(parsed).unwrap();
-    assert!((400..=600).contains(&sim.len()), "{} particles", sim.len());
+    let by_count = sph_core::Simulation::new(parsed).unwrap();
+    let by_spacing = sph_core::Simulation::new(with_spacing).unwrap();
+    assert_eq!(by_count.len(), by_spacing.len());
 }
 
 /// Regression: the kinetic energy of no particles was reported as −0.0 (an empty f64 sum).
