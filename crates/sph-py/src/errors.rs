@@ -4,6 +4,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyType;
 use sph_core::SphError;
 use sph_render::RenderError;
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 /// Raises `sphfluid.errors.<class>` with `message`.
 pub(crate) fn raise(py: Python<'_>, class: &str, message: impl Into<String>) -> PyErr {
@@ -52,5 +53,20 @@ impl<T> OrRaise<T> for Result<T, SphError> {
 impl<T> OrRaise<T> for Result<T, RenderError> {
     fn or_raise(self, py: Python<'_>) -> PyResult<T> {
         self.map_err(|e| raise(py, render_class(&e), e.to_string()))
+    }
+}
+
+/// Takes `mutex` without waiting: another thread holding it raises `class` with `message`.
+/// A poisoned lock is taken anyway (every call leaves the state valid, even one that panicked).
+pub(crate) fn try_lock<'a, T>(
+    py: Python<'_>,
+    mutex: &'a Mutex<T>,
+    class: &str,
+    message: &str,
+) -> PyResult<MutexGuard<'a, T>> {
+    match mutex.try_lock() {
+        Ok(guard) => Ok(guard),
+        Err(TryLockError::Poisoned(poisoned)) => Ok(poisoned.into_inner()),
+        Err(TryLockError::WouldBlock) => Err(raise(py, class, message)),
     }
 }

@@ -1,7 +1,7 @@
 //! `sphfluid.Renderer`, `surface` and `save_png`: sph-render from Python.
 
 use crate::arrays::{rgba_image, vec3, vec3_array, vec3s};
-use crate::errors::{OrRaise, raise};
+use crate::errors::{OrRaise, raise, try_lock};
 use crate::simulation::PySimulation;
 use glam::Vec3;
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
@@ -14,7 +14,7 @@ use sph_render::{
     TriangleMesh, ValueRange, WATER, collider_bounds,
 };
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard, TryLockError};
+use std::sync::{Mutex, MutexGuard};
 
 /// A headless renderer of fixed image size on the best adapter there is (a GPU, else Mesa's
 /// software Vulkan or GL). Raises `NoAdapterError`, saying what to install, without one.
@@ -161,15 +161,8 @@ fn not_for(py: Python<'_>, what: &str, given: &[(&str, bool)]) -> PyResult<()> {
 
 impl PyRenderer {
     fn lock(&self, py: Python<'_>) -> PyResult<MutexGuard<'_, RendererState>> {
-        match self.state.try_lock() {
-            Ok(guard) => Ok(guard),
-            Err(TryLockError::Poisoned(poisoned)) => Ok(poisoned.into_inner()),
-            Err(TryLockError::WouldBlock) => Err(raise(
-                py,
-                "RenderError",
-                "the renderer is drawing in another thread; give each thread its own Renderer",
-            )),
-        }
+        let busy = "the renderer is drawing in another thread; give each thread its own Renderer";
+        try_lock(py, &self.state, "RenderError", busy)
     }
 }
 

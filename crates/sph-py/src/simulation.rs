@@ -1,7 +1,7 @@
 //! `sphfluid.Simulation`: stepping without the GIL, arrays in and out.
 
 use crate::arrays::{vec3, vec3_array, vec3s};
-use crate::errors::{OrRaise, raise};
+use crate::errors::{OrRaise, raise, try_lock};
 use crate::scene::{PyScene, dict_json};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -9,7 +9,7 @@ use pyo3::types::{PyDict, PyString};
 use sph_core::forces::Interaction;
 use sph_core::{Scene, Simulation};
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard, TryLockError};
+use std::sync::{Mutex, MutexGuard};
 
 /// A running simulation of one scene. Array properties return new numpy arrays (one copy
 /// each call), so they never alias memory the simulation reallocates; setters copy in. Every
@@ -67,16 +67,9 @@ fn collider_index(py: Python<'_>, sim: &Simulation, index: i64) -> PyResult<usiz
 impl PySimulation {
     /// The simulation, or `SimulationError` if another thread holds it.
     pub(crate) fn lock(&self, py: Python<'_>) -> PyResult<MutexGuard<'_, Simulation>> {
-        match self.sim.try_lock() {
-            Ok(guard) => Ok(guard),
-            Err(TryLockError::Poisoned(poisoned)) => Ok(poisoned.into_inner()),
-            Err(TryLockError::WouldBlock) => Err(raise(
-                py,
-                "SimulationError",
-                "the simulation is busy in another thread (stepping or drawing it); call again \
-                 when that call has returned",
-            )),
-        }
+        let busy = "the simulation is busy in another thread (stepping or drawing it); call \
+                    again when that call has returned";
+        try_lock(py, &self.sim, "SimulationError", busy)
     }
 
     /// Runs `f` on the simulation with the GIL released.

@@ -286,11 +286,13 @@ def test_surface_gives_vertices_and_faces(sim, tmp_path):
 
 
 def test_every_exception_is_an_sph_error_and_a_builtin():
-    for name in errors.__all__:
-        cls = getattr(sphfluid, name)
+    classes = [c for c in vars(errors).values() if isinstance(c, type)]
+    assert len(classes) == 9
+    for cls in classes:
+        assert getattr(sphfluid, cls.__name__) is cls
         assert issubclass(cls, sphfluid.SphError)
         if cls is not sphfluid.SphError:
-            assert issubclass(cls, (ValueError, TypeError, RuntimeError, OSError)), name
+            assert issubclass(cls, (ValueError, TypeError, RuntimeError, OSError)), cls
 
 
 # Robustness

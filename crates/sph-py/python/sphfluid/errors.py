@@ -42,15 +42,3 @@ class RenderError(SphError, RuntimeError):
 class FileError(SphError, OSError):
     """A file could not be read or written."""
 
-
-__all__ = [
-    "SphError",
-    "ConfigError",
-    "ArgumentError",
-    "ArrayTypeError",
-    "TimeStepError",
-    "SimulationError",
-    "NoAdapterError",
-    "RenderError",
-    "FileError",
-]
