@@ -173,12 +173,14 @@ impl RendererState {
         py: Python<'_>,
         colliders: &[Collider],
     ) -> PyResult<&ColliderMeshes> {
-        let stale = self.colliders.as_ref().is_none_or(|(c, _)| c != colliders);
-        if stale {
-            let meshes = ColliderMeshes::new(&mut self.renderer, colliders).or_raise(py)?;
-            self.colliders = Some((colliders.to_vec(), meshes));
-        }
-        Ok(&self.colliders.as_ref().expect("set above").1)
+        let cached = match self.colliders.take() {
+            Some((c, meshes)) if c == colliders => (c, meshes),
+            _ => {
+                let meshes = ColliderMeshes::new(&mut self.renderer, colliders).or_raise(py)?;
+                (colliders.to_vec(), meshes)
+            }
+        };
+        Ok(&self.colliders.insert(cached).1)
     }
 }
 
