@@ -329,6 +329,18 @@ fn moving_wall_pushes_fluid() {
 #[test]
 fn glass_mesh_keeps_water_inside_its_walls() {
     let (vertices, indices) = glass_mesh(0.05, 0.1, 0.006, 24);
+    let glass = Shape::Glass {
+        radius: 0.05,
+        height: 0.1,
+        thickness: 0.006,
+        segments: 24,
+    };
+    for shape in [Shape::TriMesh { vertices, indices }, glass] {
+        water_stays_in_the_glass(shape);
+    }
+}
+
+fn water_stays_in_the_glass(glass: Shape) {
     let scene = Scene {
         fluid: Fluid {
             spacing: Some(0.006),
@@ -341,11 +353,7 @@ fn glass_mesh_keeps_water_inside_its_walls() {
         viscosity: Some(Viscosity { mu: 0.05 }),
         blocks: vec![Block::sphere(Vec3::new(0.0, 0.05, 0.0), 0.03)],
         colliders: vec![
-            Collider::new(
-                Shape::TriMesh { vertices, indices },
-                Vec3::ZERO,
-                Side::Obstacle,
-            ),
+            Collider::new(glass, Vec3::ZERO, Side::Obstacle),
             Collider::tank(Vec3::new(-0.2, -0.01, -0.2), Vec3::new(0.2, 0.3, 0.2)),
         ],
         ..Scene::default()

@@ -300,3 +300,29 @@ fn an_empty_simulation_has_zero_kinetic_energy() {
     let sim = sph_core::Simulation::new(scene).unwrap();
     assert_eq!(sim.diagnostics().kinetic_energy.to_bits(), 0f64.to_bits());
 }
+
+#[test]
+fn a_glass_collider_needs_walls_thinner_than_itself() {
+    let mut scene = Scene::from_toml_str(GOOD).unwrap();
+    scene.colliders[0].shape = sph_core::boundary::Shape::Glass {
+        radius: 0.05,
+        height: 0.1,
+        thickness: 0.06,
+        segments: 2,
+    };
+    assert_names(
+        &scene,
+        "colliders[0].shape.thickness",
+        "less than the radius",
+    );
+    assert_names(&scene, "colliders[0].shape.segments", "3..=1024");
+    let parsed = Scene::from_toml_str(&GOOD.replace(
+        "shape = { type = \"cuboid\", half_extents = [0.5, 0.5, 0.5] }",
+        "shape = { type = \"glass\", radius = 0.05, height = 0.1, thickness = 0.004 }",
+    ))
+    .unwrap();
+    assert!(matches!(
+        parsed.colliders[0].shape,
+        sph_core::boundary::Shape::Glass { segments: 48, .. }
+    ));
+}

@@ -28,6 +28,12 @@ pub fn collider_mesh(shape: &Shape) -> Result<TriangleMesh> {
         Shape::ConvexHull { points } => ConvexPolyhedron::from_convex_hull(points)
             .ok_or_else(|| invalid("convex hull: the points are degenerate"))?
             .to_trimesh(),
+        Shape::Glass {
+            radius,
+            height,
+            thickness,
+            segments,
+        } => sph_core::boundary::glass_mesh(*radius, *height, *thickness, *segments),
         Shape::TriMesh { vertices, indices } => (vertices.clone(), indices.clone()),
     };
     TriangleMesh::flat(&positions, &triangles)
@@ -45,7 +51,7 @@ fn ball(radius: f32) -> Result<TriangleMesh> {
 pub fn default_style(collider: &Collider) -> MeshStyle {
     match (collider.side, &collider.shape) {
         (Side::Container, _) => MeshStyle::Container,
-        (Side::Obstacle, Shape::TriMesh { .. }) => MeshStyle::Glass,
+        (Side::Obstacle, Shape::TriMesh { .. } | Shape::Glass { .. }) => MeshStyle::Glass,
         (Side::Obstacle, _) => MeshStyle::Opaque,
     }
 }

@@ -38,6 +38,19 @@ pub enum Shape {
         /// The points, at least four and not coplanar.
         points: Vec<Vec3>,
     },
+    /// A drinking glass (the mesh of [`glass_mesh`]) standing on its frame's origin, axis
+    /// along y.
+    Glass {
+        /// Outer radius in metres.
+        radius: f32,
+        /// Height in metres.
+        height: f32,
+        /// Thickness of the wall and the base in metres, less than the radius and the height.
+        thickness: f32,
+        /// Segments around the circle, 3 to 1024 (default 48).
+        #[serde(default = "default_segments")]
+        segments: u32,
+    },
     /// A closed triangle mesh with outward-facing (counter-clockwise) triangles.
     TriMesh {
         /// Vertex positions.
@@ -73,6 +86,28 @@ impl Shape {
                 }
                 if points.len() < 4 {
                     p.push(format!("{field}.points"), "needs at least 4 points");
+                }
+            }
+            Self::Glass {
+                radius,
+                height,
+                thickness,
+                segments,
+            } => {
+                p.positive(&format!("{field}.radius"), *radius);
+                p.positive(&format!("{field}.height"), *height);
+                p.positive(&format!("{field}.thickness"), *thickness);
+                if *thickness >= radius.min(*height) {
+                    p.push(
+                        format!("{field}.thickness"),
+                        format!("must be less than the radius {radius} and the height {height}"),
+                    );
+                }
+                if !(3..=1024).contains(segments) {
+                    p.push(
+                        format!("{field}.segments"),
+                        format!("must be in 3..=1024, got {segments}"),
+                    );
                 }
             }
             Self::TriMesh { vertices, indices } => {
@@ -111,6 +146,16 @@ impl Shape {
                 .ok_or(
                     "the points are degenerate (coplanar or coincident): the hull has no volume",
                 )?,
+            Self::Glass {
+                radius,
+                height,
+                thickness,
+                segments,
+            } => {
+                let (vertices, indices) = glass_mesh(*radius, *height, *thickness, *segments);
+                SharedShape::trimesh_with_flags(vertices, indices, TriMeshFlags::ORIENTED)
+                    .map_err(|e| format!("not a valid glass: {e}"))?
+            }
             Self::TriMesh { vertices, indices } => SharedShape::trimesh_with_flags(
                 vertices.clone(),
                 indices.clone(),
@@ -123,8 +168,12 @@ impl Shape {
     /// Whether projections should be bounded by a search distance (meshes: the unbounded query
     /// costs ten times more and a particle never moves more than `h` per step).
     pub(crate) fn bounded_query(&self) -> bool {
-        matches!(self, Self::TriMesh { .. })
+        matches!(self, Self::TriMesh { .. } | Self::Glass { .. })
     }
+}
+
+fn default_segments() -> u32 {
+    48
 }
 
 /// A drinking glass as a closed, outward-oriented triangle mesh, standing on `y = 0` with its
