@@ -1,45 +1,149 @@
-//! The sphfluid program: for now, simulates the embedded default scene and prints diagnostics.
+//! The sphfluid program: `run` a scene into pictures and data, list the built-in `scenes`,
+//! `check` a scene file.
 
-use sph_core::{Scene, Simulation};
+mod export;
+mod progress;
+mod run;
+mod scenes;
 
-/// The default scene: the Martin & Moyce dam break.
-const DEFAULT_SCENE: &str = include_str!("../scenes/dam_break.toml");
+use clap::{Parser, Subcommand};
+use run::{RenderMode, Settings};
+use sph_core::Scene;
+use std::path::PathBuf;
+use std::process::ExitCode;
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("error: {e}");
-        std::process::exit(1);
-    }
+/// Particle-based fluid simulation (Müller, Charypar & Gross 2003): scenes in, pictures and
+/// data out.
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
 }
 
-fn run() -> Result<(), sph_core::SphError> {
-    let scene = match std::env::args().nth(1) {
-        Some(path) => Scene::from_path(path)?,
-        None => Scene::from_toml_str(DEFAULT_SCENE)?,
-    };
-    let mut sim = Simulation::new(scene)?;
-    println!(
-        "{} particles, h = {:.4} m",
-        sim.len(),
-        sim.resolution().support_radius
-    );
-    println!(
-        "{:>7} {:>6} {:>10} {:>10} {:>9} {:>9}",
-        "t [s]", "steps", "dt [s]", "Ekin [J]", "vmax", "ρ err max"
-    );
-    let start = std::time::Instant::now();
-    for _ in 0..20 {
-        let d = sim.advance(0.05)?;
-        println!(
-            "{:7.3} {:6} {:10.3e} {:10.4} {:9.3} {:8.2}%",
-            d.time,
-            d.steps,
-            d.dt,
-            d.kinetic_energy,
-            d.max_speed,
-            100.0 * d.max_density_error
-        );
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate a scene (a TOML/JSON file or a built-in name; the default pours water into a
+    /// glass) and write PNG frames, an animated GIF and summary.json.
+    Run {
+        /// A scene file, or the name of a built-in scene (see `sphfluid scenes`).
+        scene: Option<String>,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Frames per simulated second.
+        #[arg(long, default_value_t = 25.0)]
+        fps: f32,
+        /// Simulated seconds.
+        #[arg(long, default_value_t = 3.0)]
+        duration: f32,
+        /// Image width in pixels.
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Image height in pixels.
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+        /// How frames are drawn.
+        #[arg(long, value_enum, default_value_t = RenderMode::Splat)]
+        render: RenderMode,
+        /// The particles of each frame as files (velocity, density, pressure, id).
+        #[arg(long, value_enum, default_value_t = export::Export::Vtk)]
+        export: export::Export,
+        /// The most particles the scene may hold (overrides the scene file).
+        #[arg(long)]
+        max_particles: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// List the built-in scenes.
+    Scenes,
+    /// Load and validate a scene file, printing every problem with its place.
+    Check {
+        /// The scene file.
+        scene: PathBuf,
+    },
+}
+
+/// A scene from a file path, or a built-in name.
+fn load(scene: Option<&str>) -> Result<(String, Scene), Box<dyn std::error::Error>> {
+    let name = scene.unwrap_or(scenes::BUILTIN[0].name);
+    if let Some(b) = scenes::builtin(name) {
+        return Ok((b.name.to_owned(), Scene::from_toml_str(b.toml)?));
     }
-    println!("done in {:.2} s wall", start.elapsed().as_secs_f64());
+    let path = PathBuf::from(name);
+    if !path.exists() {
+        let names: Vec<&str> = scenes::BUILTIN.iter().map(|b| b.name).collect();
+        return Err(format!(
+            "{name}: no such file, and not a built-in scene ({})",
+            names.join(", ")
+        )
+        .into());
+    }
+    Ok((name.to_owned(), Scene::from_path(&path)?))
+}
+
+fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
+    match command {
+        Command::Run {
+            scene,
+            out,
+            fps,
+            duration,
+            width,
+            height,
+            render,
+            export,
+            max_particles,
+            quiet,
+        } => {
+            let (name, scene) = load(scene.as_deref())?;
+            let settings = Settings {
+                scene: name,
+                out,
+                fps,
+                duration,
+                width,
+                height,
+                render,
+                export,
+                max_particles,
+                quiet,
+            };
+            let summary = run::run(scene, &settings)?;
+            if render != RenderMode::None {
+                println!("wrote {}", settings.out.join("run.gif").display());
+            }
+            println!("wrote {}", summary.display());
+        }
+        Command::Scenes => {
+            for b in &scenes::BUILTIN {
+                println!("{:<12} {}", b.name, b.summary());
+            }
+        }
+        Command::Check { scene } => {
+            let parsed = Scene::from_path(&scene)?;
+            parsed.validate()?;
+            println!("{}: ok", scene.display());
+        }
+    }
     Ok(())
+}
+
+fn main() -> ExitCode {
+    // With no subcommand, the program does its main job: `run` with every default.
+    let command = match Cli::parse().command {
+        Some(command) => command,
+        None => match Cli::parse_from(["sphfluid", "run"]).command {
+            Some(command) => command,
+            None => return ExitCode::FAILURE,
+        },
+    };
+    match execute(command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -11,7 +11,7 @@ use sph_core::boundary::Collider;
 use sph_render::surface::{SurfaceSettings, reconstruct};
 use sph_render::{
     Camera, ColliderMeshes, ColourMap, Colouring, Frame, Gpu, Image, Renderer, Splats,
-    TriangleMesh, ValueRange, WATER, collider_bounds,
+    TriangleMesh, ValueRange, WATER, scene_camera,
 };
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
@@ -57,16 +57,15 @@ fn repr(obj: &Bound<'_, PyAny>) -> String {
 }
 
 /// The camera a mapping describes (eye and target in m, optional up, fov_y in rad, near and
-/// far in m), or one framing `bounds` from above and in front.
+/// far in m), or one framing the scene's colliders (or particles) from above and in front.
 fn camera(
     py: Python<'_>,
     spec: Option<&Bound<'_, PyAny>>,
-    bounds: (Vec3, Vec3),
+    scene: (&[Collider], &[Vec3]),
     aspect: f32,
 ) -> PyResult<Camera> {
     let Some(spec) = spec else {
-        let direction = Vec3::new(0.35, -0.45, -1.0);
-        return Camera::frame_bounds(bounds.0, bounds.1, direction, aspect).or_raise(py);
+        return scene_camera(scene.0, scene.1, aspect).or_raise(py);
     };
     if !spec.hasattr("keys")? {
         let kind = spec.get_type().name()?;
@@ -121,12 +120,6 @@ fn camera(
     }
     cam.validate().or_raise(py)?;
     Ok(cam)
-}
-
-fn particle_bounds(positions: &[Vec3]) -> Option<(Vec3, Vec3)> {
-    positions.iter().fold(None, |b, &p| {
-        Some(b.map_or((p, p), |(lo, hi): (Vec3, Vec3)| (lo.min(p), hi.max(p))))
-    })
 }
 
 fn range_of(py: Python<'_>, range: Option<&Bound<'_, PyAny>>) -> PyResult<ValueRange> {
@@ -336,12 +329,9 @@ impl PyRenderer {
         )?;
         let mut state = self.lock(py)?;
         let colliders = &sim.scene().colliders;
-        let bounds = collider_bounds(colliders)
-            .or_raise(py)?
-            .or_else(|| particle_bounds(sim.positions()))
-            .unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
         let (w, h) = state.renderer.size();
-        let mut frame = Frame::new(self::camera(py, camera, bounds, w as f32 / h as f32)?);
+        let scene = (colliders.as_slice(), sim.positions());
+        let mut frame = Frame::new(self::camera(py, camera, scene, w as f32 / h as f32)?);
         frame.objects = state
             .collider_meshes(py, colliders)?
             .objects_of(&sim)

@@ -1,5 +1,6 @@
 //! Colliders of a scene as triangle meshes, and how each is drawn by default.
 
+use crate::camera::Camera;
 use crate::error::{Result, invalid};
 use crate::pipelines::mesh::MeshStyle;
 use crate::renderer::{MeshId, Object, Renderer};
@@ -129,4 +130,16 @@ pub fn collider_bounds(colliders: &[Collider]) -> Result<Option<(Vec3, Vec3)>> {
         }
     }
     Ok(bounds)
+}
+
+/// A camera framing `colliders` (or, without colliders, the particles at `positions`) from
+/// above and in front, for an image of aspect width / height.
+pub fn scene_camera(colliders: &[Collider], positions: &[Vec3], aspect: f32) -> Result<Camera> {
+    let particles = positions.iter().fold(None, |b: Option<(Vec3, Vec3)>, &p| {
+        Some(b.map_or((p, p), |(lo, hi)| (lo.min(p), hi.max(p))))
+    });
+    let (lo, hi) = collider_bounds(colliders)?
+        .or(particles)
+        .unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
+    Camera::frame_bounds(lo, hi, Vec3::new(0.35, -0.45, -1.0), aspect)
 }

@@ -1,0 +1,244 @@
+//! `sphfluid run`: simulate a scene and write frames, an animated GIF and a summary.
+
+use crate::export::Export;
+use crate::progress;
+use serde::Serialize;
+use sph_core::Vec3;
+use sph_core::boundary::{Collider, Side};
+use sph_core::{Diagnostics, Scene, Simulation};
+use sph_render::surface::{SurfaceSettings, reconstruct};
+use sph_render::{
+    Camera, ColliderMeshes, Colouring, Frame, GifWriter, Gpu, Renderer, Splats, WATER,
+    collider_bounds, scene_camera,
+};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Set by Ctrl-C: the run finishes the frame it is on and closes its files. Where a handler is
+/// already installed, Ctrl-C keeps its usual meaning.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let handler = Arc::clone(&flag);
+    let _ = ctrlc::set_handler(move || handler.store(true, Ordering::Relaxed));
+    flag
+}
+
+/// How frames are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RenderMode {
+    /// Particles as shaded spheres.
+    Splat,
+    /// A marching-cubes surface.
+    Surface,
+    /// No images (no graphics adapter needed).
+    None,
+}
+
+/// The settings of a run, as `summary.json` records them.
+#[derive(Clone, Debug, Serialize)]
+pub struct Settings {
+    /// The scene's name or path.
+    pub scene: String,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Frames per simulated second.
+    pub fps: f32,
+    /// Simulated seconds.
+    pub duration: f32,
+    /// Image size in pixels.
+    pub width: u32,
+    /// Image size in pixels.
+    pub height: u32,
+    /// How frames are drawn.
+    pub render: RenderMode,
+    /// The particle files of each frame.
+    pub export: Export,
+    /// A cap on particles, overriding the scene's.
+    pub max_particles: Option<usize>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    settings: &'a Settings,
+    /// Whether Ctrl-C ended the run early (every file written is complete).
+    interrupted: bool,
+    adapter: Option<String>,
+    wall_seconds: f64,
+    frames: usize,
+    particles: usize,
+    diagnostics: Vec<Diagnostics>,
+}
+
+type Error = Box<dyn std::error::Error>;
+
+/// Checks the settings that clap cannot.
+fn validate(s: &Settings) -> Result<(), Error> {
+    if !(s.fps.is_finite() && s.fps > 0.0 && s.fps <= 1000.0) {
+        return Err(format!("--fps must be in (0, 1000], got {}", s.fps).into());
+    }
+    if !(s.duration.is_finite() && s.duration >= 0.0) {
+        return Err(format!(
+            "--duration must be a finite number ≥ 0 s, got {}",
+            s.duration
+        )
+        .into());
+    }
+    if s.width == 0 || s.height == 0 {
+        return Err(format!(
+            "--width and --height must be ≥ 1, got {}x{}",
+            s.width, s.height
+        )
+        .into());
+    }
+    Ok(())
+}
+
+/// Draws frames of a simulation, reusing one renderer.
+struct Painter {
+    renderer: Renderer,
+    camera: Camera,
+    colliders: ColliderMeshes,
+    gif: GifWriter,
+    mode: RenderMode,
+}
+
+impl Painter {
+    fn new(settings: &Settings, sim: &Simulation) -> Result<Self, Error> {
+        let gpu = Gpu::new()?;
+        let mut renderer = Renderer::new(&gpu, settings.width, settings.height)?;
+        let scene = sim.scene();
+        let colliders = ColliderMeshes::new(&mut renderer, &scene.colliders)?;
+        let aspect = settings.width as f32 / settings.height as f32;
+        let camera = fixed_camera(sim, aspect)?;
+        let gif = GifWriter::create(
+            &settings.out.join("run.gif"),
+            settings.width,
+            settings.height,
+            settings.fps.min(50.0),
+        )?;
+        Ok(Self {
+            renderer,
+            camera,
+            colliders,
+            gif,
+            mode: settings.render,
+        })
+    }
+
+    fn paint(&mut self, sim: &Simulation, path: &Path) -> Result<(), Error> {
+        let mut frame = Frame::new(self.camera);
+        frame.objects = self.colliders.objects_of(sim)?;
+        let surface;
+        if self.mode == RenderMode::Surface {
+            let settings = SurfaceSettings::new(sim.resolution().spacing);
+            surface = reconstruct(sim.positions(), &settings)?;
+            frame.surface = Some(&surface);
+        } else {
+            frame.splats = Some(Splats {
+                positions: sim.positions(),
+                radius: sim.resolution().radius,
+                colouring: Colouring::Uniform(WATER),
+            });
+        }
+        let image = self.renderer.render(&frame)?;
+        image.save_png(path)?;
+        self.gif.push(&image)?;
+        Ok(())
+    }
+}
+
+/// One camera for the whole run, so that the animation does not jump: it frames the obstacles,
+/// the fluid and the nozzles when there are obstacles (a glass on a table), else the containers.
+fn fixed_camera(sim: &Simulation, aspect: f32) -> Result<Camera, Error> {
+    let scene = sim.scene();
+    let obstacles: Vec<Collider> = scene
+        .colliders
+        .iter()
+        .filter(|c| c.side == Side::Obstacle)
+        .cloned()
+        .collect();
+    if obstacles.is_empty() {
+        return Ok(scene_camera(&scene.colliders, sim.positions(), aspect)?);
+    }
+    let mut points: Vec<Vec3> = sim.positions().to_vec();
+    points.extend(scene.emitters.iter().map(|e| e.origin));
+    if let Some((lo, hi)) = collider_bounds(&obstacles)? {
+        points.extend([lo, hi]);
+    }
+    Ok(scene_camera(&[], &points, aspect)?)
+}
+
+/// Runs `scene` with `settings`, writing into `settings.out`; returns the summary's path.
+pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
+    validate(settings)?;
+    if let Some(cap) = settings.max_particles {
+        scene.max_particles = cap;
+    }
+    let frames_dir = settings.out.join("frames");
+    let particles_dir = settings.out.join("particles");
+    for (dir, wanted) in [
+        (&frames_dir, settings.render != RenderMode::None),
+        (&particles_dir, settings.export != Export::None),
+    ] {
+        if wanted {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        }
+    }
+    let start = Instant::now();
+    let mut sim = Simulation::new(scene)?;
+    let mut painter = match settings.render {
+        RenderMode::None => None,
+        _ => Some(Painter::new(settings, &sim)?),
+    };
+    let frames = (f64::from(settings.duration) * f64::from(settings.fps)).round() as usize;
+    let bar = progress::bar(frames as u64 + 1, settings.quiet);
+    let mut diagnostics = Vec::with_capacity(frames + 1);
+    let stop = interrupt_flag();
+    let mut interrupted = false;
+    for k in 0..=frames {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        if k > 0 {
+            sim.advance_to(k as f64 / f64::from(settings.fps))?;
+        }
+        if let Some(p) = painter.as_mut() {
+            p.paint(&sim, &frames_dir.join(format!("frame_{k:05}.png")))?;
+        }
+        if let Some(ext) = settings.export.extension() {
+            let path = particles_dir.join(format!("frame_{k:05}.{ext}"));
+            settings
+                .export
+                .write(&sim, &path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        }
+        diagnostics.push(*sim.diagnostics());
+        bar.set_message(format!("t = {:.3} s, {} particles", sim.time(), sim.len()));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let adapter = painter.as_ref().map(|p| p.renderer.gpu().describe());
+    if let Some(p) = painter {
+        p.gif.finish()?;
+    }
+    let summary = Summary {
+        settings,
+        interrupted,
+        adapter,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        frames: diagnostics.len(),
+        particles: sim.len(),
+        diagnostics,
+    };
+    let path = settings.out.join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&summary)?)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(path)
+}
