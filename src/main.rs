@@ -55,6 +55,13 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Continue the run in --out from its last checkpoint (same --fps; a longer
+        /// --duration extends it).
+        #[arg(long)]
+        resume: bool,
+        /// Frames between checkpoints.
+        #[arg(long, default_value_t = 25)]
+        checkpoint_every: usize,
     },
     /// List the built-in scenes.
     Scenes,
@@ -96,6 +103,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             export,
             max_particles,
             quiet,
+            resume,
+            checkpoint_every,
         } => {
             let (name, scene) = load(scene.as_deref())?;
             let settings = Settings {
@@ -109,6 +118,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 export,
                 max_particles,
                 quiet,
+                resume,
+                checkpoint_every,
             };
             let summary = run::run(scene, &settings)?;
             if render != RenderMode::None {

@@ -2,9 +2,10 @@
 
 use crate::export::Export;
 use crate::progress;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sph_core::Vec3;
 use sph_core::boundary::{Collider, Side};
+use sph_core::simulation::Checkpoint;
 use sph_core::{Diagnostics, Scene, Simulation};
 use sph_render::surface::{SurfaceSettings, reconstruct};
 use sph_render::{
@@ -60,6 +61,42 @@ pub struct Settings {
     pub max_particles: Option<usize>,
     /// No progress bar.
     pub quiet: bool,
+    /// Continue the run in `out` from its last checkpoint.
+    pub resume: bool,
+    /// Frames between checkpoints (the last frame is always saved).
+    pub checkpoint_every: usize,
+}
+
+/// What `checkpoint.json` holds: the state after frame `frame` and the diagnostics so far.
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    frame: usize,
+    fps: f32,
+    checkpoint: Checkpoint,
+    diagnostics: Vec<Diagnostics>,
+}
+
+fn save(path: &Path, saved: &Saved) -> Result<(), Error> {
+    // Written beside and renamed, so that an interrupted save never leaves half a file.
+    let partial = path.with_extension("json.partial");
+    std::fs::write(&partial, serde_json::to_string(saved)?)
+        .and_then(|()| std::fs::rename(&partial, path))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()).into())
+}
+
+fn load(path: &Path, fps: f32) -> Result<Saved, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("--resume: cannot read {}: {e}", path.display()))?;
+    let saved: Saved = serde_json::from_str(&text)
+        .map_err(|e| format!("--resume: {} is not a checkpoint: {e}", path.display()))?;
+    if saved.fps != fps {
+        return Err(format!(
+            "--resume: the run was made at --fps {}, not {fps}; frames would not line up",
+            saved.fps
+        )
+        .into());
+    }
+    Ok(saved)
 }
 
 #[derive(Serialize)]
@@ -130,6 +167,14 @@ impl Painter {
         })
     }
 
+    /// Puts frames already on disk back into the GIF (a resumed run).
+    fn replay(&mut self, frames: impl Iterator<Item = PathBuf>) -> Result<(), Error> {
+        for path in frames {
+            self.gif.push(&sph_render::Image::load_png(&path)?)?;
+        }
+        Ok(())
+    }
+
     fn paint(&mut self, sim: &Simulation, path: &Path) -> Result<(), Error> {
         let mut frame = Frame::new(self.camera);
         frame.objects = self.colliders.objects_of(sim)?;
@@ -191,17 +236,31 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
         }
     }
     let start = Instant::now();
-    let mut sim = Simulation::new(scene)?;
+    let frame_png = |k: usize| frames_dir.join(format!("frame_{k:05}.png"));
+    let checkpoint_path = settings.out.join("checkpoint.json");
+    // The camera is the one the run started with, resumed or not.
+    let initial = Simulation::new(scene)?;
     let mut painter = match settings.render {
         RenderMode::None => None,
-        _ => Some(Painter::new(settings, &sim)?),
+        _ => Some(Painter::new(settings, &initial)?),
+    };
+    let (mut sim, first, mut diagnostics) = if settings.resume {
+        let saved = load(&checkpoint_path, settings.fps)?;
+        if let Some(p) = painter.as_mut() {
+            p.replay((0..=saved.frame).map(frame_png))?;
+        }
+        let sim = Simulation::from_checkpoint(saved.checkpoint)?;
+        (sim, saved.frame + 1, saved.diagnostics)
+    } else {
+        (initial, 0, Vec::new())
     };
     let frames = (f64::from(settings.duration) * f64::from(settings.fps)).round() as usize;
     let bar = progress::bar(frames as u64 + 1, settings.quiet);
-    let mut diagnostics = Vec::with_capacity(frames + 1);
+    bar.set_position(first as u64);
     let stop = interrupt_flag();
     let mut interrupted = false;
-    for k in 0..=frames {
+    let every = settings.checkpoint_every.max(1);
+    for k in first..=frames {
         if stop.load(Ordering::Relaxed) {
             interrupted = true;
             break;
@@ -210,7 +269,7 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
             sim.advance_to(k as f64 / f64::from(settings.fps))?;
         }
         if let Some(p) = painter.as_mut() {
-            p.paint(&sim, &frames_dir.join(format!("frame_{k:05}.png")))?;
+            p.paint(&sim, &frame_png(k))?;
         }
         if let Some(ext) = settings.export.extension() {
             let path = particles_dir.join(format!("frame_{k:05}.{ext}"));
@@ -220,6 +279,15 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         }
         diagnostics.push(*sim.diagnostics());
+        if k % every == 0 || k == frames || stop.load(Ordering::Relaxed) {
+            let saved = Saved {
+                frame: k,
+                fps: settings.fps,
+                checkpoint: sim.checkpoint(),
+                diagnostics: diagnostics.clone(),
+            };
+            save(&checkpoint_path, &saved)?;
+        }
         bar.set_message(format!("t = {:.3} s, {} particles", sim.time(), sim.len()));
         bar.inc(1);
     }

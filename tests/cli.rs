@@ -316,3 +316,64 @@ fn an_interrupted_run_leaves_valid_files() {
     );
     std::fs::remove_dir_all(out).unwrap();
 }
+
+/// A run stopped at frame 3 and resumed to frame 6 ends exactly where an uninterrupted run to
+/// frame 6 does, with every frame in its GIF.
+#[test]
+fn a_resumed_run_gives_the_uninterrupted_result() {
+    let whole = scratch("whole");
+    let parted = scratch("parted");
+    let common = [
+        "dam_break",
+        "--fps",
+        "25",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "--quiet",
+        "--checkpoint-every",
+        "2",
+    ];
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["run"];
+        args.extend(common);
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(extra);
+        let result = sphfluid(&args);
+        assert!(
+            result.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+    };
+    run(&whole, &["--duration", "0.24"]);
+    run(&parted, &["--duration", "0.12"]);
+    run(&parted, &["--duration", "0.24", "--resume"]);
+    let last = "particles/frame_00006.vtk";
+    assert_eq!(
+        std::fs::read(whole.join(last)).unwrap(),
+        std::fs::read(parted.join(last)).unwrap(),
+        "the resumed run differs from the uninterrupted one"
+    );
+    assert_eq!(gif_frames(&parted.join("run.gif")), 7);
+    assert_eq!(summary_particles(&parted, 6), summary_particles(&whole, 6));
+    let wrong_fps = sphfluid(&[
+        "run",
+        "dam_break",
+        "--out",
+        parted.to_str().unwrap(),
+        "--resume",
+        "--fps",
+        "30",
+        "--render",
+        "none",
+    ]);
+    assert!(String::from_utf8_lossy(&wrong_fps.stderr).contains("--fps 25, not 30"));
+    let nothing = scratch("nothing");
+    let missing = sphfluid(&["run", "--out", nothing.to_str().unwrap(), "--resume"]);
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot read"));
+    for dir in [whole, parted, nothing] {
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}

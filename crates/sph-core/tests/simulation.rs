@@ -431,3 +431,72 @@ fn advance_stops_between_substeps_when_asked_and_resumes_on_the_same_path() {
     parted.advance_to(0.01).unwrap();
     assert_eq!(parted.positions(), whole.positions());
 }
+
+/// A checkpoint taken mid-run, written as JSON and read back, continues exactly as the run
+/// would have: emitters, moving colliders and the interaction field included.
+#[test]
+fn a_resumed_checkpoint_gives_the_uninterrupted_result_bit_for_bit() {
+    let mut scene = sph_core::presets::dam_break(800);
+    scene.emitters.push(Emitter {
+        origin: Vec3::new(0.8, 0.5, 0.3),
+        direction: Vec3::new(-1.0, -1.0, 0.0),
+        radius: 0.05,
+        speed: 1.0,
+        max_particles: 300,
+        start: 0.0,
+        stop: None,
+    });
+    scene.colliders.push(Collider::new(
+        Shape::Ball { radius: 0.08 },
+        Vec3::new(0.9, 0.1, 0.3),
+        Side::Obstacle,
+    ));
+    let start = |scene: Scene| {
+        let mut sim = Simulation::new(scene).unwrap();
+        sim.set_collider_velocity(1, Vec3::new(-0.2, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
+            .unwrap();
+        sim.set_interaction(Some(Interaction {
+            position: Vec3::new(0.2, 0.2, 0.3),
+            radius: 0.1,
+            strength: -20.0,
+        }))
+        .unwrap();
+        sim
+    };
+    // Both stop at 0.05 s (a frame boundary): advancing past it in one go takes other substeps.
+    let mut whole = start(scene.clone());
+    whole.advance_to(0.05).unwrap();
+    whole.advance_to(0.1).unwrap();
+
+    let mut first = start(scene);
+    first.advance_to(0.05).unwrap();
+    let text = serde_json::to_string(&first.checkpoint()).unwrap();
+    drop(first);
+    let checkpoint: sph_core::simulation::Checkpoint = serde_json::from_str(&text).unwrap();
+    let mut resumed = Simulation::from_checkpoint(checkpoint).unwrap();
+    resumed.advance_to(0.1).unwrap();
+
+    assert!(resumed.diagnostics().emitted > 0, "the emitter did not run");
+    assert_eq!(resumed.time(), whole.time());
+    assert_eq!(resumed.ids(), whole.ids());
+    assert_eq!(resumed.positions(), whole.positions());
+    assert_eq!(resumed.velocities(), whole.velocities());
+    assert_eq!(
+        resumed.collider_pose(1).unwrap(),
+        whole.collider_pose(1).unwrap()
+    );
+    assert_eq!(resumed.diagnostics().steps, whole.diagnostics().steps);
+}
+
+#[test]
+fn an_inconsistent_checkpoint_is_refused() {
+    let sim = Simulation::new(sph_core::presets::dam_break(100)).unwrap();
+    let mut value = serde_json::to_value(sim.checkpoint()).unwrap();
+    value["ids"].as_array_mut().unwrap().pop();
+    let checkpoint: sph_core::simulation::Checkpoint = serde_json::from_value(value).unwrap();
+    let err = Simulation::from_checkpoint(checkpoint)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("checkpoint"), "{err}");
+}

@@ -27,6 +27,16 @@ impl EmitterState {
 
     /// Appends the particles of the layers the jet has pushed out during the step that ended at
     /// `time` (s) after `dt` (s), at most `room` of them.
+    /// Distance travelled since the last layer (m) and particles emitted, for checkpoints.
+    pub fn progress(&self) -> (f32, usize) {
+        (self.travel, self.emitted)
+    }
+
+    pub fn restore(&mut self, travel: f32, emitted: usize) {
+        self.travel = travel;
+        self.emitted = emitted.min(self.emitter.max_particles);
+    }
+
     pub fn emit(&mut self, time: f64, dt: f32, room: usize, x: &mut Vec<Vec3>, v: &mut Vec<Vec3>) {
         let e = &self.emitter;
         let open =

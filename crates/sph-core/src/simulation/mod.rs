@@ -1,11 +1,13 @@
 //! The simulation: particles, their scratch workspace, and the calls that change them.
 
+mod checkpoint;
 mod diagnostics;
 mod emission;
 pub mod passes;
 mod step;
 mod workspace;
 
+pub use checkpoint::Checkpoint;
 pub use diagnostics::Diagnostics;
 
 use crate::boundary::Boundary;
