@@ -9,7 +9,7 @@ pub struct Builtin {
 }
 
 /// Every built-in scene; the first is the default.
-pub const BUILTIN: [Builtin; 4] = [
+pub const BUILTIN: [Builtin; 5] = [
     Builtin {
         name: "pour_glass",
         toml: include_str!("../scenes/pour_glass.toml"),
@@ -21,6 +21,10 @@ pub const BUILTIN: [Builtin; 4] = [
     Builtin {
         name: "drop",
         toml: include_str!("../scenes/drop.toml"),
+    },
+    Builtin {
+        name: "interact",
+        toml: include_str!("../scenes/interact.toml"),
     },
     Builtin {
         name: "hydrostatic",

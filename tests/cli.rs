@@ -81,7 +81,7 @@ fn every_builtin_scene_runs_and_writes_frames_a_gif_and_a_summary() {
         .collect();
     assert_eq!(
         names,
-        ["pour_glass", "dam_break", "drop", "hydrostatic"],
+        ["pour_glass", "dam_break", "drop", "interact", "hydrostatic"],
         "{listing}"
     );
     for name in names {
@@ -221,7 +221,8 @@ fn bad_scene_files_are_reported_with_the_field_and_the_place() {
     let missing = sphfluid(&["run", "no_such_scene"]);
     let stderr = String::from_utf8_lossy(&missing.stderr);
     assert!(
-        stderr.contains("not a built-in scene (pour_glass, dam_break, drop, hydrostatic)"),
+        stderr
+            .contains("not a built-in scene (pour_glass, dam_break, drop, interact, hydrostatic)"),
         "{stderr}"
     );
     let bad_fps = sphfluid(&[

@@ -280,6 +280,7 @@ fn interaction_point_attracts_and_repels() {
             position: centre + Vec3::X * 0.06,
             radius: 0.1,
             strength,
+            sweep: None,
         });
         let mut sim = Simulation::new(scene.clone()).unwrap();
         sim.advance(0.01).unwrap();
@@ -459,6 +460,7 @@ fn a_resumed_checkpoint_gives_the_uninterrupted_result_bit_for_bit() {
             position: Vec3::new(0.2, 0.2, 0.3),
             radius: 0.1,
             strength: -20.0,
+            sweep: None,
         }))
         .unwrap();
         sim
@@ -499,4 +501,49 @@ fn an_inconsistent_checkpoint_is_refused() {
         .unwrap()
         .to_string();
     assert!(err.contains("checkpoint"), "{err}");
+}
+
+#[test]
+fn a_swept_interaction_field_moves_its_centre_and_the_fluid_with_it() {
+    let field = Interaction {
+        position: Vec3::new(0.1, 0.05, 0.1),
+        radius: 0.05,
+        strength: -80.0,
+        sweep: Some(sph_core::forces::Sweep {
+            amplitude: Vec3::new(0.05, 0.0, 0.0),
+            period: 2.0,
+        }),
+    };
+    assert_eq!(field.at(0.0).position, field.position);
+    let quarter = field.at(0.5).position;
+    assert!(
+        (quarter - Vec3::new(0.15, 0.05, 0.1)).length() < 1e-6,
+        "{quarter}"
+    );
+    let three_quarters = field.at(1.5).position;
+    assert!((three_quarters - Vec3::new(0.05, 0.05, 0.1)).length() < 1e-6);
+
+    let scene = Scene::from_toml_str(include_str!("../../../scenes/interact.toml")).unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.advance(0.5).unwrap();
+    // A quarter period in, the repelling centre is at x = 0.19 m and has cleared water from
+    // around it; the mirror point x = 0.05 m, which it never visited, still holds water.
+    let near = |c: Vec3| {
+        sim.positions()
+            .iter()
+            .filter(|p| p.distance(c) < 0.04)
+            .count()
+    };
+    let (at_centre, at_mirror) = (
+        near(Vec3::new(0.19, 0.05, 0.08)),
+        near(Vec3::new(0.05, 0.05, 0.08)),
+    );
+    assert!(
+        at_centre < at_mirror / 2,
+        "{at_centre} particles at the centre, {at_mirror} at its mirror"
+    );
+    assert_eq!(
+        sim.interaction().unwrap().position,
+        Vec3::new(0.12, 0.05, 0.08)
+    );
 }

@@ -244,6 +244,7 @@ fn bad_arguments_are_refused_and_change_nothing() {
         position: Vec3::ZERO,
         radius: -1.0,
         strength: 1.0,
+        sweep: None,
     };
     assert!(matches!(
         sim.set_interaction(Some(bad)),

@@ -281,6 +281,7 @@ impl PySimulation {
             position,
             radius,
             strength,
+            sweep: None,
         };
         self.lock(py)?
             .set_interaction(Some(field))

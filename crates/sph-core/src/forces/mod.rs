@@ -6,7 +6,7 @@ mod pressure;
 mod surface_tension;
 mod viscosity;
 
-pub use interaction::Interaction;
+pub use interaction::{Interaction, Sweep};
 pub(crate) use pressure::{pressure_acceleration, pressure_force};
 pub(crate) use surface_tension::ColourField;
 pub use surface_tension::SurfaceTension;

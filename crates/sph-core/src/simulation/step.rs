@@ -121,7 +121,7 @@ impl Simulation {
             mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
             surface_tension: self.scene.surface_tension,
             gravity: self.scene.gravity,
-            interaction: self.scene.interaction,
+            interaction: self.scene.interaction.map(|i| i.at(self.time)),
         };
         passes::accelerations(&input, &mut ws.accelerations);
     }
