@@ -378,3 +378,35 @@ fn a_resumed_run_gives_the_uninterrupted_result() {
         std::fs::remove_dir_all(dir).unwrap();
     }
 }
+
+#[test]
+fn surface_frames_are_drawn_too() {
+    let out = scratch("surface");
+    let o = out.to_str().unwrap();
+    let result = sphfluid(&[
+        "run",
+        "drop",
+        "--out",
+        o,
+        "--duration",
+        "0.04",
+        "--render",
+        "surface",
+        "--export",
+        "none",
+        "--width",
+        "80",
+        "--height",
+        "60",
+        "--quiet",
+    ]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert_eq!(png_size(&out.join("frames/frame_00001.png")), (80, 60));
+    assert_eq!(gif_frames(&out.join("run.gif")), 2);
+    assert!(!out.join("particles").exists());
+    std::fs::remove_dir_all(out).unwrap();
+}
