@@ -23,46 +23,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Simulate a scene (a TOML/JSON file or a built-in name; the default pours water into a
-    /// glass) and write PNG frames, an animated GIF and summary.json.
-    Run {
-        /// A scene file, or the name of a built-in scene (see `sphfluid scenes`).
-        scene: Option<String>,
-        /// Output folder.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Frames per simulated second.
-        #[arg(long, default_value_t = 25.0)]
-        fps: f32,
-        /// Simulated seconds.
-        #[arg(long, default_value_t = 3.0)]
-        duration: f32,
-        /// Image width in pixels.
-        #[arg(long, default_value_t = 640)]
-        width: u32,
-        /// Image height in pixels.
-        #[arg(long, default_value_t = 360)]
-        height: u32,
-        /// How frames are drawn.
-        #[arg(long, value_enum, default_value_t = RenderMode::Splat)]
-        render: RenderMode,
-        /// The particles of each frame as files (velocity, density, pressure, id).
-        #[arg(long, value_enum, default_value_t = export::Export::Vtk)]
-        export: export::Export,
-        /// The most particles the scene may hold (overrides the scene file).
-        #[arg(long)]
-        max_particles: Option<usize>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Continue the run in --out from its last checkpoint (same --fps; a longer
-        /// --duration extends it).
-        #[arg(long)]
-        resume: bool,
-        /// Frames between checkpoints.
-        #[arg(long, default_value_t = 25)]
-        checkpoint_every: usize,
-    },
+    /// Simulate a scene (a TOML/JSON file or a built-in name) and write PNG frames, an
+    /// animated GIF, particle files, checkpoints and summary.json.
+    Run(Settings),
     /// List the built-in scenes.
     Scenes,
     /// Load and validate a scene file, printing every problem with its place.
@@ -92,37 +55,11 @@ fn load(scene: Option<&str>) -> Result<(String, Scene), Box<dyn std::error::Erro
 
 fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
-        Command::Run {
-            scene,
-            out,
-            fps,
-            duration,
-            width,
-            height,
-            render,
-            export,
-            max_particles,
-            quiet,
-            resume,
-            checkpoint_every,
-        } => {
-            let (name, scene) = load(scene.as_deref())?;
-            let settings = Settings {
-                scene: name,
-                out,
-                fps,
-                duration,
-                width,
-                height,
-                render,
-                export,
-                max_particles,
-                quiet,
-                resume,
-                checkpoint_every,
-            };
+        Command::Run(mut settings) => {
+            let (name, scene) = load(settings.scene.as_deref())?;
+            settings.scene = Some(name);
             let summary = run::run(scene, &settings)?;
-            if render != RenderMode::None {
+            if settings.render != RenderMode::None {
                 println!("wrote {}", settings.out.join("run.gif").display());
             }
             println!("wrote {}", summary.display());

@@ -38,32 +38,45 @@ pub enum RenderMode {
     None,
 }
 
-/// The settings of a run, as `summary.json` records them.
-#[derive(Clone, Debug, Serialize)]
+/// The settings of a run (the options of `sphfluid run`), as `summary.json` records them.
+#[derive(Clone, Debug, clap::Args, Serialize)]
 pub struct Settings {
-    /// The scene's name or path.
-    pub scene: String,
+    /// A scene file, or the name of a built-in scene (see `sphfluid scenes`); the default pours
+    /// water into a glass.
+    pub scene: Option<String>,
     /// Output folder.
+    #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Frames per simulated second.
+    #[arg(long, default_value_t = 25.0)]
     pub fps: f32,
     /// Simulated seconds.
+    #[arg(long, default_value_t = 3.0)]
     pub duration: f32,
-    /// Image size in pixels.
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 640)]
     pub width: u32,
-    /// Image size in pixels.
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 360)]
     pub height: u32,
     /// How frames are drawn.
+    #[arg(long, value_enum, default_value_t = RenderMode::Splat)]
     pub render: RenderMode,
-    /// The particle files of each frame.
+    /// The particles of each frame as files (velocity, density, pressure, id).
+    #[arg(long, value_enum, default_value_t = Export::Vtk)]
     pub export: Export,
-    /// A cap on particles, overriding the scene's.
+    /// The most particles the scene may hold (overrides the scene file).
+    #[arg(long)]
     pub max_particles: Option<usize>,
     /// No progress bar.
+    #[arg(long)]
     pub quiet: bool,
-    /// Continue the run in `out` from its last checkpoint.
+    /// Continue the run in --out from its last checkpoint (same --fps; a longer --duration
+    /// extends it).
+    #[arg(long)]
     pub resume: bool,
     /// Frames between checkpoints (the last frame is always saved).
+    #[arg(long, default_value_t = 25)]
     pub checkpoint_every: usize,
 }
 
