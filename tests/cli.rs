@@ -84,6 +84,12 @@ fn every_builtin_scene_runs_and_writes_frames_a_gif_and_a_summary() {
         ["pour_glass", "dam_break", "drop", "interact", "hydrostatic"],
         "{listing}"
     );
+    for line in listing.lines() {
+        assert!(
+            line.trim_end().ends_with('.'),
+            "a scene's summary is cut short: {line}"
+        );
+    }
     for name in names {
         let out = scratch(name);
         let o = out.to_str().unwrap();
