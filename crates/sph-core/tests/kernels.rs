@@ -2,7 +2,7 @@
 //! compact support, and derivatives that match finite differences.
 
 use sph_core::Vec3;
-use sph_core::kernel::{Kernel, Poly6, Spiky, ViscosityKernel};
+use sph_core::kernel::{CubicSpline, Kernel, Poly6, Spiky, ViscosityKernel, WendlandC2};
 use std::f64::consts::PI;
 
 const H: f32 = 0.1;
@@ -48,6 +48,8 @@ fn kernels() -> Vec<(&'static str, Box<dyn Kernel>)> {
         ("poly6", Box::new(Poly6::new(H))),
         ("spiky", Box::new(Spiky::new(H))),
         ("viscosity", Box::new(ViscosityKernel::new(H))),
+        ("cubic spline", Box::new(CubicSpline::new(H))),
+        ("wendland c2", Box::new(WendlandC2::new(H))),
     ]
 }
 
@@ -194,4 +196,45 @@ fn spiky_gradient_is_finite_and_bounded_at_coincidence() {
             "r = {r} h: {g}"
         );
     }
+}
+
+#[test]
+fn cubic_spline_and_wendland_laplacians_match_finite_differences() {
+    let kernels: Vec<(&str, Box<dyn Kernel>)> = vec![
+        ("cubic spline", Box::new(CubicSpline::new(H))),
+        ("wendland c2", Box::new(WendlandC2::new(H))),
+    ];
+    for (name, k) in kernels {
+        // The cubic spline's second derivative jumps at q = 1/2: stay a step away from it.
+        let smooth = |q: f32| q > 0.1 && q < 0.95 && (q - 0.5).abs() > 0.05;
+        for x in sample_points()
+            .into_iter()
+            .filter(|x| smooth(x.length() / H))
+        {
+            let eps = 0.01 * x.length();
+            let w = |p: Vec3| k.value(p.length()) as f64;
+            let centre = w(x);
+            let fd: f64 = [Vec3::X, Vec3::Y, Vec3::Z]
+                .iter()
+                .map(|&e| (w(x + e * eps) - 2.0 * centre + w(x - e * eps)) / (eps as f64).powi(2))
+                .sum();
+            let lap = k.laplacian(x.length()) as f64;
+            let scale = lap.abs().max(1.0 / (H as f64).powi(5));
+            assert!(
+                (lap - fd).abs() < 3e-2 * scale,
+                "{name} at |x| = {}: ∇²W {lap}, FD {fd}",
+                x.length()
+            );
+        }
+    }
+}
+
+#[test]
+fn the_cubic_spline_is_continuous_with_its_slope_where_its_pieces_meet() {
+    let k = CubicSpline::new(H);
+    let (below, above) = (0.5 * H * (1.0 - 1e-5), 0.5 * H * (1.0 + 1e-5));
+    let peak = k.value(0.0);
+    assert!((k.value(below) - k.value(above)).abs() < 1e-4 * peak);
+    let slope = |r: f32| k.gradient(Vec3::X * r).x;
+    assert!((slope(below) - slope(above)).abs() < 1e-3 * slope(below).abs());
 }

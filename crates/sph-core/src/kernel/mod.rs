@@ -1,12 +1,16 @@
 //! Smoothing kernels: small structs that precompute their normalisation for one support radius.
 
+mod cubic_spline;
 mod poly6;
 mod spiky;
 mod viscosity;
+mod wendland;
 
+pub use cubic_spline::CubicSpline;
 pub use poly6::Poly6;
 pub use spiky::Spiky;
 pub use viscosity::ViscosityKernel;
+pub use wendland::WendlandC2;
 
 use crate::math::Vec3;
 

@@ -1,0 +1,73 @@
+//! The cubic spline kernel of Monaghan (1992), in the form SPlisHSPlasH uses: support `h`.
+
+use super::{COINCIDENT, Kernel};
+use crate::math::Vec3;
+use std::f32::consts::PI;
+
+/// `W(q) = 8/(πh³) · {6(q³ − q²) + 1 for q ≤ ½; 2(1 − q)³ for ½ < q ≤ 1}` with `q = r/h`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CubicSpline {
+    h: f32,
+    coefficient: f32,
+}
+
+impl CubicSpline {
+    /// The kernel for support radius `h` (metres, positive).
+    pub fn new(h: f32) -> Self {
+        Self {
+            h,
+            coefficient: 8.0 / (PI * h.powi(3)),
+        }
+    }
+
+    /// `dW/dr` at `q = r/h`.
+    fn derivative(&self, q: f32) -> f32 {
+        let k = self.coefficient / self.h;
+        if q <= 0.5 {
+            k * (18.0 * q * q - 12.0 * q)
+        } else if q < 1.0 {
+            -6.0 * k * (1.0 - q) * (1.0 - q)
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Kernel for CubicSpline {
+    fn support(&self) -> f32 {
+        self.h
+    }
+
+    fn value(&self, r: f32) -> f32 {
+        let q = r / self.h;
+        if q <= 0.5 {
+            self.coefficient * (6.0 * (q * q * q - q * q) + 1.0)
+        } else if q < 1.0 {
+            let u = 1.0 - q;
+            self.coefficient * 2.0 * u * u * u
+        } else {
+            0.0
+        }
+    }
+
+    fn gradient(&self, r: Vec3) -> Vec3 {
+        let d = r.length();
+        if d <= COINCIDENT * self.h {
+            return Vec3::ZERO;
+        }
+        r * (self.derivative(d / self.h) / d)
+    }
+
+    /// `W'' + 2W'/r`: `k(72q − 36)/h²` inside `q ≤ ½`, `12k(1 − q)(2q − 1)/(q h²)` beyond.
+    fn laplacian(&self, r: f32) -> f32 {
+        let q = r / self.h;
+        let k = self.coefficient / (self.h * self.h);
+        if q <= 0.5 {
+            k * (72.0 * q - 36.0)
+        } else if q < 1.0 {
+            12.0 * k * (1.0 - q) * (2.0 * q - 1.0) / q
+        } else {
+            0.0
+        }
+    }
+}

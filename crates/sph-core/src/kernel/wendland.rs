@@ -1,0 +1,58 @@
+//! The Wendland C2 kernel in three dimensions (Wendland 1995; Dehnen & Aly 2012): support `h`.
+
+use super::{COINCIDENT, Kernel};
+use crate::math::Vec3;
+use std::f32::consts::PI;
+
+/// `W(q) = 21/(2πh³) (1 − q)⁴ (1 + 4q)` for `q = r/h ≤ 1`: positive definite, so it does not
+/// pair particles up at large neighbour counts as the cubic spline can.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WendlandC2 {
+    h: f32,
+    coefficient: f32,
+}
+
+impl WendlandC2 {
+    /// The kernel for support radius `h` (metres, positive).
+    pub fn new(h: f32) -> Self {
+        Self {
+            h,
+            coefficient: 21.0 / (2.0 * PI * h.powi(3)),
+        }
+    }
+}
+
+impl Kernel for WendlandC2 {
+    fn support(&self) -> f32 {
+        self.h
+    }
+
+    fn value(&self, r: f32) -> f32 {
+        let q = r / self.h;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let u = 1.0 - q;
+        self.coefficient * u * u * u * u * (1.0 + 4.0 * q)
+    }
+
+    /// `−20k (1 − q)³ r⃗ / h²`: smooth through the origin.
+    fn gradient(&self, r: Vec3) -> Vec3 {
+        let q = r.length() / self.h;
+        if q >= 1.0 || q <= COINCIDENT {
+            return Vec3::ZERO;
+        }
+        let u = 1.0 - q;
+        r * (-20.0 * self.coefficient * u * u * u / (self.h * self.h))
+    }
+
+    /// `W'' + 2W'/r = −60k (1 − q)² (1 − 2q) / h²`.
+    fn laplacian(&self, r: f32) -> f32 {
+        let q = r / self.h;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let u = 1.0 - q;
+        -60.0 * self.coefficient * u * u * (1.0 - 2.0 * q) / (self.h * self.h)
+    }
+}
