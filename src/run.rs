@@ -234,6 +234,8 @@ fn fixed_camera(sim: &Simulation, aspect: f32) -> Result<Camera, Error> {
 /// Runs `scene` with `settings`, writing into `settings.out`; returns the summary's path.
 pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
     validate(settings)?;
+    // First of all, so that a Ctrl-C during the set-up also ends the run cleanly.
+    let stop = interrupt_flag();
     if let Some(cap) = settings.max_particles {
         scene.max_particles = cap;
     }
@@ -270,7 +272,6 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
     let frames = (f64::from(settings.duration) * f64::from(settings.fps)).round() as usize;
     let bar = progress::bar(frames as u64 + 1, settings.quiet);
     bar.set_position(first as u64);
-    let stop = interrupt_flag();
     let mut interrupted = false;
     let every = settings.checkpoint_every.max(1);
     for k in first..=frames {

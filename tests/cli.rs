@@ -303,7 +303,16 @@ fn an_interrupted_run_leaves_valid_files() {
         ])
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs(3));
+    // Interrupt once the run is under way (its first frame is written), however slow the
+    // machine.
+    let first = out.join("frames/frame_00000.png");
+    for _ in 0..600 {
+        if first.exists() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
     let kill = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
