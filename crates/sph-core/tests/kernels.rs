@@ -149,6 +149,32 @@ fn gradients_match_finite_differences() {
     }
 }
 
+/// Asserts `∇²W` against a central second difference with step `step·r` at the sample points
+/// `keep` accepts (by `|x|`), within 3 % of the larger of `|∇²W|` and `1/h⁵`.
+fn assert_laplacian_matches_differences(
+    name: &str,
+    k: &dyn Kernel,
+    keep: impl Fn(f32) -> bool,
+    step: f32,
+) {
+    for x in sample_points().into_iter().filter(|x| keep(x.length())) {
+        let eps = step * x.length();
+        let w = |p: Vec3| k.value(p.length()) as f64;
+        let centre = w(x);
+        let fd: f64 = [Vec3::X, Vec3::Y, Vec3::Z]
+            .iter()
+            .map(|&e| (w(x + e * eps) - 2.0 * centre + w(x - e * eps)) / (eps as f64).powi(2))
+            .sum();
+        let lap = k.laplacian(x.length()) as f64;
+        let scale = lap.abs().max(1.0 / (H as f64).powi(5));
+        assert!(
+            (lap - fd).abs() < 3e-2 * scale,
+            "{name} at |x| = {}: ∇²W {lap}, FD {fd}",
+            x.length()
+        );
+    }
+}
+
 #[test]
 fn laplacians_match_finite_differences_where_used() {
     // The solver uses the Laplacians of poly6 (colour field) and of the viscosity kernel.
@@ -158,28 +184,11 @@ fn laplacians_match_finite_differences_where_used() {
     ];
     for (name, k) in used {
         // Inside h/4 the viscosity kernel is dominated by its h/2r term, which is harmonic: its
-        // Laplacian is a small difference of large values that f32 cannot resolve.
-        for x in sample_points()
-            .into_iter()
-            .filter(|x| x.length() > 0.25 * H && x.length() < 0.95 * H)
-        {
-            // A step of 2 % of r: wide enough that f32 rounding of W stays near 0.1 % of the
-            // second difference, narrow enough for the viscosity kernel's 1/r term.
-            let eps = 0.02 * x.length();
-            let w = |p: Vec3| k.value(p.length()) as f64;
-            let centre = w(x);
-            let fd: f64 = [Vec3::X, Vec3::Y, Vec3::Z]
-                .iter()
-                .map(|&e| (w(x + e * eps) - 2.0 * centre + w(x - e * eps)) / (eps as f64).powi(2))
-                .sum();
-            let lap = k.laplacian(x.length()) as f64;
-            let scale = lap.abs().max(1.0 / (H as f64).powi(5));
-            assert!(
-                (lap - fd).abs() < 3e-2 * scale,
-                "{name} at |x| = {}: ∇²W {lap}, FD {fd}",
-                x.length()
-            );
-        }
+        // Laplacian is a small difference of large values that f32 cannot resolve. A step of
+        // 2 % of r: wide enough that f32 rounding of W stays near 0.1 % of the second
+        // difference, narrow enough for the viscosity kernel's 1/r term.
+        let keep = |r: f32| r > 0.25 * H && r < 0.95 * H;
+        assert_laplacian_matches_differences(name, k.as_ref(), keep, 0.02);
     }
 }
 
@@ -206,26 +215,11 @@ fn cubic_spline_and_wendland_laplacians_match_finite_differences() {
     ];
     for (name, k) in kernels {
         // The cubic spline's second derivative jumps at q = 1/2: stay a step away from it.
-        let smooth = |q: f32| q > 0.1 && q < 0.95 && (q - 0.5).abs() > 0.05;
-        for x in sample_points()
-            .into_iter()
-            .filter(|x| smooth(x.length() / H))
-        {
-            let eps = 0.01 * x.length();
-            let w = |p: Vec3| k.value(p.length()) as f64;
-            let centre = w(x);
-            let fd: f64 = [Vec3::X, Vec3::Y, Vec3::Z]
-                .iter()
-                .map(|&e| (w(x + e * eps) - 2.0 * centre + w(x - e * eps)) / (eps as f64).powi(2))
-                .sum();
-            let lap = k.laplacian(x.length()) as f64;
-            let scale = lap.abs().max(1.0 / (H as f64).powi(5));
-            assert!(
-                (lap - fd).abs() < 3e-2 * scale,
-                "{name} at |x| = {}: ∇²W {lap}, FD {fd}",
-                x.length()
-            );
-        }
+        let keep = |r: f32| {
+            let q = r / H;
+            q > 0.1 && q < 0.95 && (q - 0.5).abs() > 0.05
+        };
+        assert_laplacian_matches_differences(name, k.as_ref(), keep, 0.01);
     }
 }
 
