@@ -63,10 +63,10 @@ fn phases(c: &mut Criterion) {
         // Storage is already in cell order after a step, so the sorted arrays are the stored ones.
         grid.rebuild(&x);
         lists.build(&grid, &x);
-        let kernels = Kernels::new(r.support_radius);
+        let kernels = Kernels::new(r.support_radius, r.kernel);
         let mut rho = vec![0.0; x.len()];
         group.bench_function(BenchmarkId::new("density", n), |b| {
-            b.iter(|| passes::densities(&lists, &x, &kernels, r.mass, &mut rho))
+            b.iter(|| passes::densities(&lists, &x, &kernels, r.mass, None, &mut rho))
         });
         let mut p = vec![0.0; x.len()];
         passes::pressures(&sim.scene().pressure, r.rest_density, &rho, &mut p);
@@ -88,7 +88,8 @@ fn phases(c: &mut Criterion) {
                 densities: &rho,
                 pressures: &p,
                 kernels,
-                pressure_force: sim.scene().pressure_force,
+                pressure_force: Some(sim.scene().pressure_force),
+                boundary: None,
                 mass: r.mass,
                 mu: sim.scene().viscosity.map_or(0.0, |v| v.mu),
                 surface_tension: tension,

@@ -11,6 +11,8 @@ use std::fmt;
 pub enum TimeStepLimit {
     /// Acoustic CFL `λ h/(c + v_max)`.
     Acoustic,
+    /// Velocity-only CFL `λ d/v_max` of an incompressible solver (`d` the particle diameter).
+    VelocityCfl,
     /// Viscous diffusion `0.125 h²/ν`.
     Viscous,
     /// Body force `0.25 √(h/|a|max)`.
@@ -29,6 +31,7 @@ impl fmt::Display for TimeStepLimit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             Self::Acoustic => "acoustic CFL (λ·h/(c + v_max))",
+            Self::VelocityCfl => "velocity CFL (λ·d/v_max)",
             Self::Viscous => "viscous (0.125·h²/ν)",
             Self::BodyForce => "body-force (0.25·√(h/|a|))",
             Self::Capillary => "capillary (0.25·√(ρ₀h³/(2πσ)))",
@@ -43,7 +46,8 @@ impl fmt::Display for TimeStepLimit {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TimeStepping {
-    /// The CFL factor `λ` of the acoustic limit, in (0, 1]; 0.4 by default.
+    /// The CFL factor `λ` of the acoustic (or, for DFSPH, velocity) limit, in (0, 1]; 0.4 by
+    /// default.
     pub cfl: f32,
     /// The largest step `advance` takes, in seconds.
     pub max_dt: f32,
@@ -79,8 +83,10 @@ impl TimeStepping {
 pub struct LimitInputs {
     /// Support radius `h`, m.
     pub h: f32,
-    /// Speed of sound `c`, m/s.
-    pub speed_of_sound: f32,
+    /// Particle spacing (diameter) `d`, m.
+    pub spacing: f32,
+    /// Speed of sound `c`, m/s; `None` for an incompressible solver (velocity CFL instead).
+    pub speed_of_sound: Option<f32>,
     /// Largest particle speed, m/s.
     pub max_speed: f32,
     /// Largest particle acceleration, m/s².
@@ -108,11 +114,13 @@ pub fn limits(s: &TimeStepping, x: &LimitInputs) -> [(TimeStepLimit, f32); 4] {
         Some(s) if s > 0.0 => 0.25 * (x.h.powi(3) / (two_pi * s)).sqrt(),
         _ => f32::INFINITY,
     };
+    let cfl = match x.speed_of_sound {
+        Some(c) => (TimeStepLimit::Acoustic, s.cfl * x.h / (c + x.max_speed)),
+        None if x.max_speed > 0.0 => (TimeStepLimit::VelocityCfl, s.cfl * x.spacing / x.max_speed),
+        None => (TimeStepLimit::VelocityCfl, f32::INFINITY),
+    };
     [
-        (
-            TimeStepLimit::Acoustic,
-            s.cfl * x.h / (x.speed_of_sound + x.max_speed),
-        ),
+        cfl,
         (TimeStepLimit::Viscous, viscous),
         (TimeStepLimit::BodyForce, body),
         (TimeStepLimit::Capillary, capillary),

@@ -2,6 +2,7 @@
 
 use sph_core::boundary::{Collider, Shape, Side, glass_mesh};
 use sph_core::forces::{Interaction, SurfaceTension, Viscosity};
+use sph_core::kernel::{DensityKernel, SmoothingKernel};
 use sph_core::pressure::{PressureForce, PressureModel, Tait};
 use sph_core::scene::{Block, Emitter, Fluid, KillBox, Region, lattice_mass};
 use sph_core::{Scene, Simulation, SphError, Vec3};
@@ -96,7 +97,8 @@ fn lattice_interior_has_rest_density() {
         "mass ρ₀d³: worst interior error {}",
         worst(&sim)
     );
-    let calibrated = lattice_mass(rho0, 0.01, 0.02);
+    let poly6 = DensityKernel::new(SmoothingKernel::Poly6, 0.02);
+    let calibrated = lattice_mass(rho0, 0.01, &poly6);
     assert!(
         (calibrated / (rho0 * 1e-6) - 1.0).abs() < 0.01,
         "calibrated mass {calibrated}"

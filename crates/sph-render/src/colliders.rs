@@ -6,7 +6,7 @@ use crate::pipelines::mesh::MeshStyle;
 use crate::renderer::{MeshId, Object, Renderer};
 use crate::trimesh::TriangleMesh;
 use glam::Vec3;
-use parry3d::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder};
+use parry3d::shape::Ball;
 use sph_core::boundary::{Collider, Shape, Side};
 use sph_core::{Pose, Simulation};
 
@@ -15,28 +15,12 @@ const ROUND: u32 = 48;
 
 /// The collider's surface in its own frame (flat-shaded, except balls which get exact normals).
 pub fn collider_mesh(shape: &Shape) -> Result<TriangleMesh> {
-    let (positions, triangles) = match shape {
-        Shape::Cuboid { half_extents } => Cuboid::new(*half_extents).to_trimesh(),
-        Shape::Ball { radius } => return ball(*radius),
-        Shape::Capsule {
-            half_height,
-            radius,
-        } => Capsule::new_y(*half_height, *radius).to_trimesh(ROUND, ROUND / 2),
-        Shape::Cylinder {
-            half_height,
-            radius,
-        } => Cylinder::new(*half_height, *radius).to_trimesh(ROUND),
-        Shape::ConvexHull { points } => ConvexPolyhedron::from_convex_hull(points)
-            .ok_or_else(|| invalid("convex hull: the points are degenerate"))?
-            .to_trimesh(),
-        Shape::Glass {
-            radius,
-            height,
-            thickness,
-            segments,
-        } => sph_core::boundary::glass_mesh(*radius, *height, *thickness, *segments),
-        Shape::TriMesh { vertices, indices } => (vertices.clone(), indices.clone()),
-    };
+    if let Shape::Ball { radius } = shape {
+        return ball(*radius);
+    }
+    let (positions, triangles) = shape
+        .surface_mesh(ROUND)
+        .map_err(|e| invalid(format!("collider shape: {e}")))?;
     TriangleMesh::flat(&positions, &triangles)
 }
 

@@ -2,7 +2,9 @@
 
 use crate::math::Vec3;
 use crate::scene::validate::Problems;
-use parry3d::shape::{SharedShape, TriMeshFlags};
+use parry3d::shape::{
+    Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, TriMeshFlags,
+};
 use serde::{Deserialize, Serialize};
 
 /// A collider's geometry in its own frame (metres).
@@ -163,6 +165,44 @@ impl Shape {
             )
             .map_err(|e| format!("not a valid triangle mesh: {e}"))?,
         })
+    }
+
+    /// The surface as a triangle mesh in the shape's own frame, round shapes split into
+    /// `round` segments (at least 3); fails for a degenerate convex hull.
+    pub fn surface_mesh(&self, round: u32) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), String> {
+        let round = round.max(3);
+        Ok(match self {
+            Self::Cuboid { half_extents } => Cuboid::new(*half_extents).to_trimesh(),
+            Self::Ball { radius } => Ball::new(*radius).to_trimesh(round, round.div_ceil(2)),
+            Self::Capsule {
+                half_height,
+                radius,
+            } => Capsule::new_y(*half_height, *radius).to_trimesh(round, round.div_ceil(2)),
+            Self::Cylinder {
+                half_height,
+                radius,
+            } => Cylinder::new(*half_height, *radius).to_trimesh(round),
+            Self::ConvexHull { points } => ConvexPolyhedron::from_convex_hull(points)
+                .ok_or("the points are degenerate (coplanar or coincident)")?
+                .to_trimesh(),
+            Self::Glass {
+                radius,
+                height,
+                thickness,
+                segments,
+            } => glass_mesh(*radius, *height, *thickness, *segments),
+            Self::TriMesh { vertices, indices } => (vertices.clone(), indices.clone()),
+        })
+    }
+
+    /// The largest radius of a round shape (m), 0 for the others: how finely to split it.
+    pub(crate) fn roundness_radius(&self) -> f32 {
+        match self {
+            Self::Ball { radius }
+            | Self::Capsule { radius, .. }
+            | Self::Cylinder { radius, .. } => *radius,
+            _ => 0.0,
+        }
     }
 
     /// Whether projections should be bounded by a search distance (meshes: the unbounded query

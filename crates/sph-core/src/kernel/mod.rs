@@ -1,11 +1,13 @@
 //! Smoothing kernels: small structs that precompute their normalisation for one support radius.
 
+mod choice;
 mod cubic_spline;
 mod poly6;
 mod spiky;
 mod viscosity;
 mod wendland;
 
+pub use choice::{DensityKernel, SmoothingKernel};
 pub use cubic_spline::CubicSpline;
 pub use poly6::Poly6;
 pub use spiky::Spiky;

@@ -5,7 +5,7 @@ mod lists;
 mod naive;
 
 pub use grid::NeighbourGrid;
-pub use lists::NeighbourLists;
+pub use lists::{NeighbourLists, PairValues};
 pub use naive::naive_neighbours;
 
 use crate::math::Vec3;

@@ -1,15 +1,18 @@
-//! Equations of state: pressure from density, and the speed of sound each implies.
+//! Pressure solvers: equations of state (pressure from density, and the speed of sound each
+//! implies) and the incompressible DFSPH.
 
+mod dfsph;
 mod muller2003;
 mod tait;
 
+pub use dfsph::Dfsph;
 pub use muller2003::Muller2003;
 pub use tait::Tait;
 
 use crate::scene::validate::Problems;
 use serde::{Deserialize, Serialize};
 
-/// How pressure follows from density; chosen per scene.
+/// How pressure is found; chosen per scene.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum PressureModel {
@@ -17,6 +20,9 @@ pub enum PressureModel {
     Muller2003(Muller2003),
     /// Tait's weakly compressible equation `p = B((ρ/ρ₀)^γ − 1)`: nearly incompressible water.
     Tait(Tait),
+    /// Divergence-free SPH: pressure solved so that density stays at `ρ₀` and velocity
+    /// divergence-free, to user tolerances.
+    Dfsph(Dfsph),
 }
 
 /// How the pressure force is discretised.
@@ -46,20 +52,32 @@ impl Default for PressureModel {
 }
 
 impl PressureModel {
-    /// Pressure in Pa at density `rho` for rest density `rho0` (kg/m³).
+    /// Pressure in Pa at density `rho` for rest density `rho0` (kg/m³) by the state equation;
+    /// `None` for DFSPH, which solves for pressure instead.
     #[inline]
-    pub fn pressure(&self, rho: f32, rho0: f32) -> f32 {
+    pub fn pressure(&self, rho: f32, rho0: f32) -> Option<f32> {
         match self {
-            Self::Muller2003(m) => m.pressure(rho, rho0),
-            Self::Tait(t) => t.pressure(rho, rho0),
+            Self::Muller2003(m) => Some(m.pressure(rho, rho0)),
+            Self::Tait(t) => Some(t.pressure(rho, rho0)),
+            Self::Dfsph(_) => None,
         }
     }
 
-    /// The speed of sound in m/s, for the acoustic time-step limit.
-    pub fn speed_of_sound(&self) -> f32 {
+    /// The speed of sound in m/s, for the acoustic time-step limit; `None` for DFSPH, whose
+    /// steps follow the velocity-only CFL limit.
+    pub fn speed_of_sound(&self) -> Option<f32> {
         match self {
-            Self::Muller2003(m) => m.speed_of_sound(),
-            Self::Tait(t) => t.speed_of_sound,
+            Self::Muller2003(m) => Some(m.speed_of_sound()),
+            Self::Tait(t) => Some(t.speed_of_sound),
+            Self::Dfsph(_) => None,
+        }
+    }
+
+    /// The DFSPH settings, if this is DFSPH.
+    pub fn dfsph(&self) -> Option<&Dfsph> {
+        match self {
+            Self::Dfsph(d) => Some(d),
+            _ => None,
         }
     }
 
@@ -69,6 +87,16 @@ impl PressureModel {
             Self::Tait(t) => {
                 p.positive("pressure.speed_of_sound", t.speed_of_sound);
                 p.in_range("pressure.gamma", t.gamma, 1.0, 15.0);
+            }
+            Self::Dfsph(d) => {
+                p.in_range("pressure.density_tolerance", d.density_tolerance, 1e-7, 0.1);
+                p.in_range(
+                    "pressure.divergence_tolerance",
+                    d.divergence_tolerance,
+                    1e-7,
+                    0.1,
+                );
+                p.in_range("pressure.max_iterations", d.max_iterations as f32, 1.0, 1e4);
             }
         }
     }

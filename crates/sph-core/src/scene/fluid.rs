@@ -1,7 +1,7 @@
 //! The fluid's material and resolution, and the particle mass and support radius they imply.
 
 use super::validate::{ABSURD, Problems};
-use crate::kernel::Poly6;
+use crate::kernel::{DensityKernel, SmoothingKernel};
 use serde::{Deserialize, Serialize};
 
 /// The spacing (m) of a fluid that gives neither `spacing` nor `particles`.
@@ -24,8 +24,12 @@ pub struct Fluid {
     /// Support radius `h` in metres, overriding `support_ratio`.
     pub support_radius: Option<f32>,
     /// Particle mass in kg. By default it is chosen so that the interior of a lattice at the
-    /// spacing has exactly the rest density under the poly6 sum.
+    /// spacing has exactly the rest density under the density kernel's sum.
     pub mass: Option<f32>,
+    /// The kernel density and pressure are computed with; by default poly6 for the state
+    /// equations and the cubic spline for DFSPH. Viscosity and surface tension keep the
+    /// paper's kernels.
+    pub kernel: Option<SmoothingKernel>,
 }
 
 impl Default for Fluid {
@@ -37,6 +41,7 @@ impl Default for Fluid {
             support_ratio: 2.0,
             support_radius: None,
             mass: None,
+            kernel: None,
         }
     }
 }
@@ -54,6 +59,12 @@ pub struct Resolution {
     pub mass: f32,
     /// Collision radius of a particle, `d/2`, m.
     pub radius: f32,
+    /// The kernel of density and pressure.
+    pub kernel: SmoothingKernel,
+    /// `1/C` for the kernel's gradient on the rest lattice ([`lattice_gradient_factor`]):
+    /// DFSPH scales its pressure acceleration by it, so that the pressure that holds fluid at
+    /// rest is `ρ₀ g depth`, not 4 % less.
+    pub gradient_correction: f32,
 }
 
 impl Fluid {
@@ -85,31 +96,35 @@ impl Fluid {
     }
 
     /// Resolves spacing, support, mass and radius, given the total volume of the blocks (m³)
-    /// for a `particles` count. Call after validation.
-    pub fn resolve(&self, block_volume: f32) -> Resolution {
+    /// for a `particles` count and the kernel the solver defaults to. Call after validation.
+    pub fn resolve(&self, block_volume: f32, default_kernel: SmoothingKernel) -> Resolution {
+        let kernel = self.kernel.unwrap_or(default_kernel);
         let spacing = match (self.spacing, self.particles) {
             (Some(d), _) => d,
             (None, Some(n)) => (block_volume / n.max(1) as f32).cbrt(),
             (None, None) => DEFAULT_SPACING,
         };
         let h = self.support_radius.unwrap_or(self.support_ratio * spacing);
-        let mass = self
-            .mass
-            .unwrap_or_else(|| lattice_mass(self.rest_density, spacing, h));
+        let mass = self.mass.unwrap_or_else(|| {
+            lattice_mass(self.rest_density, spacing, &DensityKernel::new(kernel, h))
+        });
         Resolution {
             rest_density: self.rest_density,
             spacing,
             support_radius: h,
             mass,
             radius: 0.5 * spacing,
+            kernel,
+            gradient_correction: 1.0
+                / lattice_gradient_factor(spacing, &DensityKernel::new(kernel, h)),
         }
     }
 }
 
-/// The mass that gives a simple cubic lattice of spacing `d` the density `rho0` in its interior
-/// under the poly6 sum with support `h`: `m = ρ₀ / Σ_j W(|x_j|)`.
-pub fn lattice_mass(rho0: f32, d: f32, h: f32) -> f32 {
-    let kernel = Poly6::new(h);
+/// The mass that gives a simple cubic lattice of spacing `d` (m) the density `rho0` in its
+/// interior under the sum of `kernel`: `m = ρ₀ / Σ_j W(|x_j|)`.
+pub fn lattice_mass(rho0: f32, d: f32, kernel: &DensityKernel) -> f32 {
+    let h = kernel.support();
     let n = (h / d).ceil() as i32;
     let mut sum = 0.0f64;
     for i in -n..=n {
@@ -121,4 +136,23 @@ pub fn lattice_mass(rho0: f32, d: f32, h: f32) -> f32 {
         }
     }
     (rho0 as f64 / sum) as f32
+}
+
+/// How much the symmetric SPH gradient `Σ_j V (f_i + f_j) ∇W_ij` overestimates the gradient of a
+/// linear field `f` on a simple cubic lattice of spacing `d` (m) with volumes `V = 1/Σ_j W`:
+/// `C = V Σ_j y_j (∇W(−x_j))_y`. 1.04 for the cubic spline at `h = 2d`.
+pub fn lattice_gradient_factor(d: f32, kernel: &DensityKernel) -> f32 {
+    let h = kernel.support();
+    let n = (h / d).ceil() as i32;
+    let (mut weights, mut moments) = (0.0f64, 0.0f64);
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                let x = crate::math::Vec3::new(i as f32, j as f32, k as f32) * d;
+                weights += kernel.value_r2(x.length_squared()) as f64;
+                moments += (x.y * kernel.gradient_r2(-x, x.length_squared()).y) as f64;
+            }
+        }
+    }
+    (moments / weights) as f32
 }

@@ -11,11 +11,12 @@ pub mod validate;
 
 pub use block::{Block, Region};
 pub use emitter::Emitter;
-pub use fluid::{DEFAULT_SPACING, Fluid, Resolution, lattice_mass};
+pub use fluid::{DEFAULT_SPACING, Fluid, Resolution, lattice_gradient_factor, lattice_mass};
 
-use crate::boundary::Collider;
+use crate::boundary::{BoundaryModel, Collider};
 use crate::error::SphError;
 use crate::forces::{Interaction, SurfaceTension, Viscosity};
+use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
 use crate::pressure::{PressureForce, PressureModel};
 use crate::timestep::TimeStepping;
@@ -81,6 +82,9 @@ pub struct Scene {
     /// Rigid boundaries.
     #[serde(default)]
     pub colliders: Vec<Collider>,
+    /// How the fluid feels the colliders.
+    #[serde(default)]
+    pub boundary: BoundaryModel,
     /// Particles that leave this box are removed.
     #[serde(default)]
     pub kill_box: Option<KillBox>,
@@ -111,6 +115,7 @@ impl Default for Scene {
             blocks: Vec::new(),
             emitters: Vec::new(),
             colliders: Vec::new(),
+            boundary: BoundaryModel::default(),
             kill_box: None,
             max_particles: DEFAULT_MAX_PARTICLES,
         }
@@ -156,6 +161,15 @@ impl Scene {
         toml::to_string_pretty(self).unwrap_or_else(|e| format!("# cannot serialise: {e}"))
     }
 
+    /// Spacing, support, mass, radius and kernel the fluid resolves to. Call after validation.
+    pub fn resolution(&self) -> Resolution {
+        let default_kernel = match self.pressure {
+            PressureModel::Dfsph(_) => SmoothingKernel::CubicSpline,
+            _ => SmoothingKernel::Poly6,
+        };
+        self.fluid.resolve(self.block_volume(), default_kernel)
+    }
+
     /// The total volume of the blocks in m³.
     pub fn block_volume(&self) -> f32 {
         self.blocks.iter().map(Block::volume).sum()
@@ -166,6 +180,13 @@ impl Scene {
         let mut p = Problems::default();
         self.fluid.validate(&mut p);
         self.pressure.validate(&mut p);
+        if self.pressure.dfsph().is_some() && self.pressure_force == PressureForce::Muller2003 {
+            p.push(
+                "pressure_force",
+                "`muller2003` (the paper's eq. 10) applies to the state equations only: DFSPH \
+                 has its own symmetric pressure force; leave pressure_force out",
+            );
+        }
         if let Some(v) = &self.viscosity {
             v.validate(&mut p);
         }
@@ -212,7 +233,7 @@ impl Scene {
 
     /// The particle count, checked only once sizes are known to be sane.
     fn validate_counts(&self, p: &mut Problems) {
-        let r = self.fluid.resolve(self.block_volume());
+        let r = self.resolution();
         let blocks: f64 = self
             .blocks
             .iter()

@@ -1,10 +1,10 @@
 //! Ready-made scenes and parameter sets: the paper's water, a dam break, a hydrostatic tank.
 
 use super::{Block, Fluid, KillBox, Scene};
-use crate::boundary::Collider;
+use crate::boundary::{BoundaryModel, Collider};
 use crate::forces::{SurfaceTension, Viscosity};
 use crate::math::Vec3;
-use crate::pressure::{Muller2003, PressureForce, PressureModel, Tait};
+use crate::pressure::{Dfsph, Muller2003, PressureForce, PressureModel, Tait};
 
 /// The water of Müller et al. (2003) as Kelager (2006) reproduces it: ρ₀ = 998.29 kg/m³,
 /// m = 0.02 kg, h = 0.0457 m, k = 3 J/kg, μ = 3.5 Pa·s, σ = 0.0728 N/m, l = 7.065. The spacing
@@ -19,6 +19,7 @@ pub fn muller2003_water() -> Scene {
             support_ratio: 2.0,
             support_radius: Some(0.0457),
             mass: Some(mass),
+            kernel: None,
         },
         pressure: PressureModel::Muller2003(Muller2003 {
             stiffness: 3.0,
@@ -61,6 +62,29 @@ pub fn dam_break(particles: usize) -> Scene {
         colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(1.6, 0.67, 0.6))],
         ..Scene::default()
     }
+}
+
+/// SPlisHSPlasH's dam break as its users run it: a 0.4 m cube of water in the corner of a
+/// 1.6 × 0.67 × 0.6 m tank at spacing `spacing` (m), the cube's side rounded to whole spacings
+/// (0.0182 gives 22³ = 10,648 particles, as SPlisHSPlasH's), DFSPH at
+/// its default tolerances with the cubic spline, boundary particles, water's viscosity, and
+/// SPlisHSPlasH's largest step of 5 ms.
+pub fn dfsph_dam_break(spacing: f32) -> Scene {
+    let side = (0.4 / spacing).round().max(1.0) * spacing;
+    let mut scene = Scene {
+        fluid: Fluid {
+            spacing: Some(spacing),
+            ..Fluid::default()
+        },
+        pressure: PressureModel::Dfsph(Dfsph::default()),
+        viscosity: Some(Viscosity { mu: 0.01 }),
+        blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(side))],
+        colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(1.6, 0.67, 0.6))],
+        boundary: BoundaryModel::Particles,
+        ..Scene::default()
+    };
+    scene.time.max_dt = 0.005;
+    scene
 }
 
 /// The column of Martin & Moyce (1952), n² = 2: width a = 0.05715 m, height 2a, spanning the

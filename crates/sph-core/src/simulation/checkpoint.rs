@@ -19,7 +19,7 @@ struct ColliderState {
 }
 
 /// A simulation's state. Densities, pressures and scratch are recomputed each step, so they
-/// are not kept.
+/// are not kept; DFSPH's warm start is.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
     scene: Scene,
@@ -32,6 +32,9 @@ pub struct Checkpoint {
     /// Each emitter's distance travelled since its last layer (m) and particles emitted.
     emitters: Vec<(f32, usize)>,
     diagnostics: Diagnostics,
+    /// DFSPH's density-solve pressure per particle (Pa), its next step's warm start.
+    #[serde(default)]
+    warm_start: Vec<f32>,
 }
 
 impl Checkpoint {
@@ -66,6 +69,7 @@ impl Simulation {
             colliders,
             emitters: self.emitters.iter().map(|e| e.progress()).collect(),
             diagnostics: self.diagnostics,
+            warm_start: self.warm_start.clone(),
         }
     }
 
@@ -82,7 +86,9 @@ impl Simulation {
                 let q = Quat::from_array(s.rotation);
                 q.is_finite() && (q.length() - 1.0).abs() < 1e-3
             })
-            && c.ids.iter().all(|&id| id < c.next_id);
+            && c.ids.iter().all(|&id| id < c.next_id)
+            && (c.warm_start.is_empty() || c.warm_start.len() == n)
+            && c.warm_start.iter().all(|p| p.is_finite());
         if !consistent {
             return Err(SphError::argument(
                 "checkpoint",
@@ -96,6 +102,11 @@ impl Simulation {
         sim.velocities = c.velocities;
         sim.densities = vec![sim.resolution.rest_density; n];
         sim.pressures = vec![0.0; n];
+        sim.warm_start = if c.warm_start.is_empty() {
+            vec![0.0; n]
+        } else {
+            c.warm_start
+        };
         sim.ids = c.ids;
         sim.next_id = c.next_id;
         sim.time = c.time;

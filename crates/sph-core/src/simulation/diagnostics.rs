@@ -1,5 +1,6 @@
 //! What a step reports: time, step size, density error, energy and particle counts.
 
+use super::dfsph::SolveReport;
 use crate::timestep::TimeStepLimit;
 use serde::{Deserialize, Serialize};
 
@@ -32,6 +33,12 @@ pub struct Diagnostics {
     pub emitted: usize,
     /// Particles removed by the kill box since the start.
     pub removed: usize,
+    /// DFSPH's constant-density solve in the last step (zero for the state equations).
+    #[serde(default)]
+    pub pressure_solve: SolveReport,
+    /// DFSPH's divergence-free solve in the last step (zero for the state equations).
+    #[serde(default)]
+    pub divergence_solve: SolveReport,
 }
 
 impl Default for Diagnostics {
@@ -50,6 +57,8 @@ impl Default for Diagnostics {
             mean_neighbours: 0.0,
             emitted: 0,
             removed: 0,
+            pressure_solve: SolveReport::default(),
+            divergence_solve: SolveReport::default(),
         }
     }
 }

@@ -1,6 +1,8 @@
 //! The simulation: particles, their scratch workspace, and the calls that change them.
 
+mod boundary_particles;
 mod checkpoint;
+pub mod dfsph;
 mod diagnostics;
 mod emission;
 pub mod passes;
@@ -8,23 +10,28 @@ mod step;
 mod workspace;
 
 pub use checkpoint::Checkpoint;
+pub use dfsph::SolveReport;
 pub use diagnostics::Diagnostics;
 
-use crate::boundary::Boundary;
+use crate::boundary::{Boundary, BoundaryModel, BoundarySamples};
 use crate::error::{Result, SphError};
 use crate::forces::Interaction;
-use crate::kernel::{Poly6, Spiky, ViscosityKernel};
+use crate::kernel::{DensityKernel, Poly6, SmoothingKernel, Spiky, ViscosityKernel};
 use crate::math::{Pose, Vec3};
 use crate::scene::validate::Problems;
 use crate::scene::{Resolution, Scene};
 use crate::timestep::{self, LimitInputs, TimeStepLimit};
+use boundary_particles::BoundaryParticles;
 use emission::EmitterState;
 use workspace::Workspace;
 
-/// The three kernels of the paper, built once for the support radius.
+/// The kernels of a scene, built once for the support radius: the paper's three and the one
+/// the scene chose for density and pressure.
 #[derive(Clone, Copy, Debug)]
 pub struct Kernels {
-    /// Density and colour field.
+    /// Density and pressure gradient (Monaghan's form and DFSPH).
+    pub density: DensityKernel,
+    /// Colour field.
     pub poly6: Poly6,
     /// Pressure gradient (Müller 2003).
     pub spiky: Spiky,
@@ -44,19 +51,24 @@ pub struct Simulation {
     velocities: Vec<Vec3>,
     densities: Vec<f32>,
     pressures: Vec<f32>,
+    /// DFSPH's density-solve pressure of the last step (Pa): the next one starts from it.
+    warm_start: Vec<f32>,
     ids: Vec<u32>,
     next_id: u32,
     time: f64,
     boundary: Boundary,
+    boundary_particles: Option<BoundaryParticles>,
+    collider_forces: Vec<Vec3>,
     emitters: Vec<EmitterState>,
     diagnostics: Diagnostics,
     ws: Workspace,
 }
 
 impl Kernels {
-    /// The kernels for support radius `h` (m).
-    pub fn new(h: f32) -> Self {
+    /// The kernels for support radius `h` (m), density and pressure with `density`.
+    pub fn new(h: f32, density: SmoothingKernel) -> Self {
         Self {
+            density: DensityKernel::new(density, h),
             poly6: Poly6::new(h),
             spiky: Spiky::new(h),
             viscosity: ViscosityKernel::new(h),
@@ -78,8 +90,9 @@ impl Simulation {
     /// Validates the scene (every problem reported at once) and fills its blocks.
     pub fn new(scene: Scene) -> Result<Self> {
         scene.validate()?;
-        let resolution = scene.fluid.resolve(scene.block_volume());
+        let resolution = scene.resolution();
         let boundary = Boundary::new(&scene.colliders)?;
+        let boundary_particles = boundary_particles(&scene, &resolution)?;
         let mut positions = Vec::new();
         let mut velocities = Vec::new();
         for block in &scene.blocks {
@@ -101,15 +114,18 @@ impl Simulation {
             .map(|e| EmitterState::new(*e, resolution.spacing))
             .collect();
         let mut sim = Self {
-            kernels: Kernels::new(h),
+            kernels: Kernels::new(h, resolution.kernel),
             densities: vec![resolution.rest_density; n],
             pressures: vec![0.0; n],
+            warm_start: vec![0.0; n],
             ids: (0..n as u32).collect(),
             next_id: n as u32,
             positions,
             velocities,
             time: 0.0,
             boundary,
+            collider_forces: vec![Vec3::ZERO; scene.colliders.len()],
+            boundary_particles,
             emitters,
             diagnostics: Diagnostics::default(),
             ws: Workspace::new(h),
@@ -202,6 +218,19 @@ impl Simulation {
             ));
         };
         self.set_interaction(Some(Interaction { position, ..i }))
+    }
+
+    /// The force in newtons the fluid exerted on each collider during the last step, through
+    /// its boundary particles (the pressure the walls felt; [`BoundaryModel::Particles`] only:
+    /// with `collide` the fluid exerts no force and every entry is zero). A tank holding still
+    /// water feels the water's weight.
+    pub fn collider_forces(&self) -> &[Vec3] {
+        &self.collider_forces
+    }
+
+    /// The number of boundary particles sampled on the colliders (0 with `collide`).
+    pub fn boundary_particle_count(&self) -> usize {
+        self.boundary_particles.as_ref().map_or(0, |b| b.len())
     }
 
     /// The number of colliders.
@@ -310,6 +339,7 @@ impl Simulation {
             &self.scene.time,
             &LimitInputs {
                 h: self.resolution.support_radius,
+                spacing: self.resolution.spacing,
                 speed_of_sound: self.scene.pressure.speed_of_sound(),
                 max_speed,
                 max_acceleration,
@@ -326,6 +356,7 @@ impl Simulation {
         self.densities
             .resize(self.positions.len(), self.resolution.rest_density);
         self.pressures.resize(self.positions.len(), 0.0);
+        self.warm_start.resize(self.positions.len(), 0.0);
         self.ids.extend(first..first + positions.len() as u32);
         self.next_id += positions.len() as u32;
         self.diagnostics.particles = self.len();
@@ -357,6 +388,23 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// The colliders' boundary particles when the scene asks for them.
+fn boundary_particles(scene: &Scene, r: &Resolution) -> Result<Option<BoundaryParticles>> {
+    if scene.boundary != BoundaryModel::Particles {
+        return Ok(None);
+    }
+    let h = r.support_radius;
+    let kernel = DensityKernel::new(r.kernel, h);
+    let samples = BoundarySamples::new(&scene.colliders, r.spacing, r.rest_density, &kernel, h)
+        .map_err(|(i, message)| {
+            SphError::InvalidScene(crate::error::FieldErrors(vec![crate::error::FieldError {
+                field: format!("colliders[{i}].shape"),
+                message,
+            }]))
+        })?;
+    Ok(Some(BoundaryParticles::new(samples, h)))
 }
 
 fn too_many(n: usize, max: usize) -> SphError {

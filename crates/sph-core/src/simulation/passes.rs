@@ -3,6 +3,7 @@
 //! same whatever the thread count.
 
 use super::Kernels;
+pub use super::boundary_particles::BoundaryView;
 use crate::boundary::Boundary;
 use crate::forces::{
     ColourField, Interaction, SurfaceTension, pressure_acceleration, pressure_force,
@@ -13,25 +14,38 @@ use crate::neighbour::NeighbourLists;
 use crate::pressure::{PressureForce, PressureModel};
 use rayon::prelude::*;
 
-/// Density by SPH summation, self included: `ρ_i = m (W(0) + Σ_j W_poly6(|x_i − x_j|))`.
-pub fn densities(lists: &NeighbourLists, x: &[Vec3], k: &Kernels, mass: f32, out: &mut [f32]) {
-    let w0 = k.poly6.value_r2(0.0);
+/// Density by SPH summation with the density kernel, self included, plus the boundary samples'
+/// share (Akinci et al. 2012, eq. 6): `ρ_i = m (W(0) + Σ_j W_ij) + Σ_b Ψ_b W_ib`.
+pub fn densities(
+    lists: &NeighbourLists,
+    x: &[Vec3],
+    k: &Kernels,
+    mass: f32,
+    boundary: Option<BoundaryView>,
+    out: &mut [f32],
+) {
+    let w = k.density;
+    let w0 = w.value_r2(0.0);
     out.par_iter_mut().enumerate().for_each(|(i, rho)| {
         let xi = x[i];
         let sum: f32 = lists
             .of(i)
             .iter()
-            .map(|&j| k.poly6.value_r2((xi - x[j as usize]).length_squared()))
+            .map(|&j| w.value_r2((xi - x[j as usize]).length_squared()))
             .sum();
-        *rho = mass * (w0 + sum);
+        let mut walls = 0.0;
+        if let Some(b) = &boundary {
+            b.for_each_near(i, xi, |s, _, r2| walls += b.psi[s] * w.value_r2(r2));
+        }
+        *rho = mass * (w0 + sum) + walls;
     });
 }
 
-/// Pressure from density by the state equation.
+/// Pressure from density by the state equation (DFSPH, which has none, never calls this).
 pub fn pressures(model: &PressureModel, rho0: f32, rho: &[f32], out: &mut [f32]) {
     out.par_iter_mut()
         .zip(rho.par_iter())
-        .for_each(|(p, &r)| *p = model.pressure(r, rho0));
+        .for_each(|(p, &r)| *p = model.pressure(r, rho0).unwrap_or(0.0));
 }
 
 /// What the acceleration pass reads.
@@ -48,8 +62,11 @@ pub struct ForceInputs<'a> {
     pub pressures: &'a [f32],
     /// The kernels for the support radius.
     pub kernels: Kernels,
-    /// The pressure force's discretisation.
-    pub pressure_force: PressureForce,
+    /// The pressure force's discretisation; `None` leaves pressure out (DFSPH applies it in
+    /// its solves).
+    pub pressure_force: Option<PressureForce>,
+    /// Boundary samples, if the scene has boundary particles.
+    pub boundary: Option<BoundaryView<'a>>,
     /// Particle mass, kg.
     pub mass: f32,
     /// Dynamic viscosity, Pa·s (0: off).
@@ -62,24 +79,32 @@ pub struct ForceInputs<'a> {
     pub interaction: Option<Interaction>,
 }
 
+/// Which pressure term the acceleration pass compiles in.
+const NO_PRESSURE: u8 = 0;
+const MONAGHAN: u8 = 1;
+const SPIKY: u8 = 2;
+
 /// Accelerations `a_i = f_i/ρ_i + g + a_interaction` (the Monaghan pressure term is an
 /// acceleration already), with only the terms the scene turns on compiled in: a scene without
 /// viscosity or surface tension runs a loop without them.
 pub fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
-    let spiky = input.pressure_force == PressureForce::Muller2003;
-    match (spiky, input.mu > 0.0, input.surface_tension.is_some()) {
-        (false, false, false) => accelerations_with::<false, false, false>(input, out),
-        (false, true, false) => accelerations_with::<false, true, false>(input, out),
-        (false, false, true) => accelerations_with::<false, false, true>(input, out),
-        (false, true, true) => accelerations_with::<false, true, true>(input, out),
-        (true, false, false) => accelerations_with::<true, false, false>(input, out),
-        (true, true, false) => accelerations_with::<true, true, false>(input, out),
-        (true, false, true) => accelerations_with::<true, false, true>(input, out),
-        (true, true, true) => accelerations_with::<true, true, true>(input, out),
+    match input.pressure_force {
+        None => accelerations_for::<NO_PRESSURE>(input, out),
+        Some(PressureForce::Monaghan1992) => accelerations_for::<MONAGHAN>(input, out),
+        Some(PressureForce::Muller2003) => accelerations_for::<SPIKY>(input, out),
     }
 }
 
-fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: bool>(
+fn accelerations_for<const PRESSURE: u8>(input: &ForceInputs, out: &mut [Vec3]) {
+    match (input.mu > 0.0, input.surface_tension.is_some()) {
+        (false, false) => accelerations_with::<PRESSURE, false, false>(input, out),
+        (true, false) => accelerations_with::<PRESSURE, true, false>(input, out),
+        (false, true) => accelerations_with::<PRESSURE, false, true>(input, out),
+        (true, true) => accelerations_with::<PRESSURE, true, true>(input, out),
+    }
+}
+
+fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: bool>(
     c: &ForceInputs,
     out: &mut [Vec3],
 ) {
@@ -109,11 +134,11 @@ fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: b
             let r2 = r.length_squared();
             let d = r2.sqrt();
             let rho_j = c.densities[j];
-            if SPIKY {
+            if PRESSURE == SPIKY {
                 let grad = k.spiky.gradient_at(r, d);
                 force += pressure_force(c.mass, pi, c.pressures[j], rho_j, grad);
-            } else {
-                let grad = k.poly6.gradient_r2(r, r2);
+            } else if PRESSURE == MONAGHAN {
+                let grad = k.density.gradient_r2(r, r2);
                 pressure_acc +=
                     pressure_acceleration(c.mass, p_over_rho2, c.pressures[j], rho_j, grad);
             }
@@ -134,12 +159,32 @@ fn accelerations_with<const SPIKY: bool, const VISCOSITY: bool, const SURFACE: b
                 );
             }
         }
+        if PRESSURE != NO_PRESSURE
+            && let Some(b) = &c.boundary
+        {
+            pressure_acc += boundary_pressure_acceleration(b, &k.density, i, xi, p_over_rho2);
+        }
         if SURFACE {
             force += colour.force(&tension);
         }
         let external = c.interaction.map_or(Vec3::ZERO, |f| f.acceleration(xi));
         *a = force / rho_i + pressure_acc + c.gravity + external;
     });
+}
+
+/// The walls' push on fluid particle `i`: `−Σ_b Ψ_b (p_i/ρ_i²) ∇W_ib` (Akinci et al. 2012,
+/// eq. 10), the pressure of the missing fluid mirrored from the particle's own.
+#[inline]
+pub(crate) fn boundary_pressure_acceleration(
+    b: &BoundaryView,
+    w: &crate::kernel::DensityKernel,
+    i: usize,
+    xi: Vec3,
+    p_over_rho2: f32,
+) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    b.for_each_near(i, xi, |s, r, r2| sum += w.gradient_r2(r, r2) * b.psi[s]);
+    sum * -p_over_rho2
 }
 
 /// Semi-implicit (symplectic) Euler: `v' = v + a dt`, then `x' = x + v' dt`.
@@ -159,6 +204,20 @@ pub(crate) fn integrate(
             *vo = v[i] + a[i] * dt;
             *xo = x[i] + *vo * dt;
         });
+}
+
+/// `v' = v + a dt`: the velocities DFSPH's density solve corrects.
+pub(crate) fn predict_velocities(dt: f32, v: &[Vec3], a: &[Vec3], out: &mut [Vec3]) {
+    out.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, vo)| *vo = v[i] + a[i] * dt);
+}
+
+/// `x' = x + v' dt` with the corrected velocities.
+pub(crate) fn advance_positions(dt: f32, x: &[Vec3], v: &[Vec3], out: &mut [Vec3]) {
+    out.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, xo)| *xo = x[i] + v[i] * dt);
 }
 
 /// Pushes every particle out of the colliders at their poses after the step.

@@ -2,10 +2,15 @@
 //! integrate → boundaries; then commit, remove, emit.
 
 use super::Simulation;
+use super::dfsph::{self, SolveReport, SolverInputs, StepLength};
 use super::passes::{self, ForceInputs};
 use super::workspace::permute;
 use crate::error::{Result, SphError};
 use crate::timestep::{TimeStepLimit, tightest};
+
+/// The share of a particle's radius the projection keeps it off a wall when boundary particles
+/// push it away first.
+const PROJECTION_WITH_PARTICLES: f32 = 0.5;
 
 /// Steps shorter than this fraction of a limit are snapped onto the target time instead.
 const SNAP: f64 = 1e-9;
@@ -82,8 +87,9 @@ impl Simulation {
         Ok(&self.diagnostics)
     }
 
-    /// Sorts the particles by cell into the workspace and computes densities, pressures and
-    /// accelerations there. Changes nothing the caller can see.
+    /// Sorts the particles by cell into the workspace and computes densities and the
+    /// accelerations other than DFSPH's pressure there (after DFSPH's divergence solve). Changes
+    /// nothing the caller can see.
     fn prepare(&mut self) {
         let ws = &mut self.ws;
         ws.grid.rebuild(&self.positions);
@@ -91,24 +97,63 @@ impl Simulation {
         permute(ws.grid.order(), &self.velocities, &mut ws.velocities);
         permute(ws.grid.order(), &self.ids, &mut ws.ids);
         ws.lists.build(&ws.grid, &ws.positions);
+        if let Some(b) = &mut self.boundary_particles {
+            b.update(&self.boundary, &ws.positions);
+        }
         let n = ws.positions.len();
         ws.densities.resize(n, 0.0);
         ws.pressures.resize(n, 0.0);
         ws.accelerations.resize(n, crate::math::Vec3::ZERO);
         let r = &self.resolution;
+        let walls = self.boundary_particles.as_ref().map(|b| b.view());
         passes::densities(
             &ws.lists,
             &ws.positions,
             &self.kernels,
             r.mass,
+            walls,
             &mut ws.densities,
         );
-        passes::pressures(
-            &self.scene.pressure,
-            r.rest_density,
-            &ws.densities,
-            &mut ws.pressures,
-        );
+        let pressure_force = match self.scene.pressure.dfsph() {
+            Some(settings) => {
+                permute(ws.grid.order(), &self.warm_start, &mut ws.warm_start);
+                let inputs = SolverInputs::new(
+                    &ws.lists,
+                    &ws.positions,
+                    &ws.densities,
+                    &self.kernels,
+                    r,
+                    walls,
+                );
+                ws.dfsph.resize(n);
+                dfsph::prepare(&inputs, &mut ws.dfsph.geometry);
+                ws.divergence = if settings.divergence {
+                    let dt = match self.diagnostics.dt {
+                        dt if dt > 0.0 => dt,
+                        _ => self.scene.time.max_dt,
+                    };
+                    dfsph::divergence_solve(
+                        &inputs,
+                        settings,
+                        dt,
+                        &mut ws.dfsph,
+                        &mut ws.velocities,
+                    )
+                } else {
+                    SolveReport::default()
+                };
+                None
+            }
+            None => {
+                passes::pressures(
+                    &self.scene.pressure,
+                    r.rest_density,
+                    &ws.densities,
+                    &mut ws.pressures,
+                );
+                Some(self.scene.pressure_force)
+            }
+        };
         let input = ForceInputs {
             lists: &ws.lists,
             positions: &ws.positions,
@@ -116,7 +161,8 @@ impl Simulation {
             densities: &ws.densities,
             pressures: &ws.pressures,
             kernels: self.kernels,
-            pressure_force: self.scene.pressure_force,
+            pressure_force,
+            boundary: walls,
             mass: r.mass,
             mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
             surface_tension: self.scene.surface_tension,
@@ -161,27 +207,74 @@ impl Simulation {
         }
     }
 
-    /// Integrates, resolves collisions and commits — unless something became non-finite.
+    /// Integrates (with DFSPH's density solve between the velocity and the position update),
+    /// resolves collisions and commits — unless something became non-finite.
     fn finish(&mut self, dt: f32, limit: TimeStepLimit) -> Result<()> {
+        let natural = tightest(&self.current_limits())
+            .1
+            .min(self.scene.time.max_dt);
         let ws = &mut self.ws;
         let n = ws.positions.len();
         ws.next_positions.resize(n, crate::math::Vec3::ZERO);
         ws.next_velocities.resize(n, crate::math::Vec3::ZERO);
-        passes::integrate(
-            dt,
-            &ws.positions,
-            &ws.velocities,
-            &ws.accelerations,
-            &mut ws.next_positions,
-            &mut ws.next_velocities,
-        );
+        if let Some(settings) = self.scene.pressure.dfsph() {
+            passes::predict_velocities(
+                dt,
+                &ws.velocities,
+                &ws.accelerations,
+                &mut ws.next_velocities,
+            );
+            let walls = self.boundary_particles.as_ref().map(|b| b.view());
+            let inputs = SolverInputs::new(
+                &ws.lists,
+                &ws.positions,
+                &ws.densities,
+                &self.kernels,
+                &self.resolution,
+                walls,
+            );
+            ws.density = dfsph::density_solve(
+                &inputs,
+                settings,
+                StepLength {
+                    dt,
+                    share: (dt / natural).min(1.0),
+                    last_dt: self.diagnostics.dt,
+                },
+                &mut ws.dfsph,
+                &mut ws.next_velocities,
+                &mut ws.warm_start,
+                &mut ws.pressures,
+            );
+            passes::advance_positions(
+                dt,
+                &ws.positions,
+                &ws.next_velocities,
+                &mut ws.next_positions,
+            );
+        } else {
+            passes::integrate(
+                dt,
+                &ws.positions,
+                &ws.velocities,
+                &ws.accelerations,
+                &mut ws.next_positions,
+                &mut ws.next_velocities,
+            );
+        }
         self.boundary.advanced_poses(dt, &mut ws.next_poses);
         if !self.boundary.is_empty() {
             let r = &self.resolution;
+            // Boundary particles hold the fluid off the wall at about its radius; the projection
+            // only catches what gets past them, so it must not clip the fluid's rest position.
+            let radius = match self.boundary_particles {
+                Some(_) => PROJECTION_WITH_PARTICLES * r.radius,
+                None => r.radius,
+            };
             passes::collide(
                 &self.boundary,
                 &ws.next_poses,
-                r.radius,
+                radius,
                 r.support_radius,
                 &mut ws.next_positions,
                 &mut ws.next_velocities,
@@ -214,12 +307,16 @@ impl Simulation {
     }
 
     fn commit(&mut self, dt: f32, limit: TimeStepLimit) {
+        self.update_collider_forces();
         let ws = &mut self.ws;
         std::mem::swap(&mut self.positions, &mut ws.next_positions);
         std::mem::swap(&mut self.velocities, &mut ws.next_velocities);
         std::mem::swap(&mut self.ids, &mut ws.ids);
         std::mem::swap(&mut self.densities, &mut ws.densities);
         std::mem::swap(&mut self.pressures, &mut ws.pressures);
+        if self.scene.pressure.dfsph().is_some() {
+            std::mem::swap(&mut self.warm_start, &mut ws.warm_start);
+        }
         self.boundary.commit_poses(&ws.next_poses);
         self.time += dt as f64;
         let n = ws.positions.len();
@@ -233,10 +330,33 @@ impl Simulation {
         d.dt = dt;
         d.limit = limit;
         d.steps += 1;
+        d.pressure_solve = ws.density;
+        d.divergence_solve = ws.divergence;
         self.update_density_diagnostics();
         self.remove_outside_kill_box();
         self.emit(dt);
         self.update_motion_diagnostics();
+    }
+
+    /// The walls' reaction to the pressure of this step, while the step's sorted state is at hand.
+    fn update_collider_forces(&mut self) {
+        let Some(b) = &self.boundary_particles else {
+            return;
+        };
+        let ws = &self.ws;
+        let scale = match self.scene.pressure.dfsph() {
+            Some(_) => self.resolution.gradient_correction,
+            None => 1.0,
+        };
+        self.collider_forces = b.forces(
+            self.boundary.len(),
+            &ws.grid,
+            &ws.positions,
+            &ws.pressures,
+            &ws.densities,
+            &self.kernels.density,
+            self.resolution.mass * scale,
+        );
     }
 
     fn remove_outside_kill_box(&mut self) {
@@ -251,6 +371,7 @@ impl Simulation {
                 self.velocities[keep] = self.velocities[i];
                 self.densities[keep] = self.densities[i];
                 self.pressures[keep] = self.pressures[i];
+                self.warm_start[keep] = self.warm_start[i];
                 self.ids[keep] = self.ids[i];
                 keep += 1;
             }
@@ -259,6 +380,7 @@ impl Simulation {
         self.velocities.truncate(keep);
         self.densities.truncate(keep);
         self.pressures.truncate(keep);
+        self.warm_start.truncate(keep);
         self.ids.truncate(keep);
         self.diagnostics.removed += before - keep;
     }

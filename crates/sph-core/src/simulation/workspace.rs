@@ -1,5 +1,6 @@
 //! The private scratch of a simulation: grid, neighbour lists and per-step arrays, reused.
 
+use super::dfsph::{self, SolveReport};
 use crate::math::{Pose, Vec3};
 use crate::neighbour::{NeighbourGrid, NeighbourLists};
 
@@ -20,6 +21,12 @@ pub(crate) struct Workspace {
     pub next_positions: Vec<Vec3>,
     pub next_velocities: Vec<Vec3>,
     pub next_poses: Vec<Pose>,
+    /// DFSPH: the last step's density-solve pressures (Pa) in this step's order (this step's
+    /// after its solve), its solver arrays and what its two solves reported.
+    pub warm_start: Vec<f32>,
+    pub dfsph: dfsph::Scratch,
+    pub density: SolveReport,
+    pub divergence: SolveReport,
 }
 
 impl Workspace {

@@ -1,0 +1,69 @@
+//! The kernel a scene sums density with and takes the pressure gradient of, chosen per scene.
+
+use super::{CubicSpline, Kernel, Poly6, WendlandC2};
+use crate::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// Which kernel carries density and pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SmoothingKernel {
+    /// The paper's poly6 (Müller et al. 2003, eq. 20); its gradient vanishes at the origin and
+    /// peaks at `r = h/√5`.
+    Poly6,
+    /// Monaghan's cubic spline (1992), as SPlisHSPlasH uses it; the default of DFSPH.
+    CubicSpline,
+    /// Wendland C2 (1995): smoother, and immune to the pairing instability.
+    WendlandC2,
+}
+
+/// A [`SmoothingKernel`] built for one support radius, evaluated without dynamic dispatch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DensityKernel {
+    /// See [`Poly6`].
+    Poly6(Poly6),
+    /// See [`CubicSpline`].
+    CubicSpline(CubicSpline),
+    /// See [`WendlandC2`].
+    WendlandC2(WendlandC2),
+}
+
+impl DensityKernel {
+    /// `choice` for support radius `h` (m).
+    pub fn new(choice: SmoothingKernel, h: f32) -> Self {
+        match choice {
+            SmoothingKernel::Poly6 => Self::Poly6(Poly6::new(h)),
+            SmoothingKernel::CubicSpline => Self::CubicSpline(CubicSpline::new(h)),
+            SmoothingKernel::WendlandC2 => Self::WendlandC2(WendlandC2::new(h)),
+        }
+    }
+
+    /// The support radius `h`, m.
+    pub fn support(&self) -> f32 {
+        match self {
+            Self::Poly6(k) => k.support(),
+            Self::CubicSpline(k) => k.support(),
+            Self::WendlandC2(k) => k.support(),
+        }
+    }
+
+    /// `W` (1/m³) at squared distance `r2` (m²).
+    #[inline]
+    pub fn value_r2(&self, r2: f32) -> f32 {
+        match self {
+            Self::Poly6(k) => k.value_r2(r2),
+            Self::CubicSpline(k) => k.value(r2.sqrt()),
+            Self::WendlandC2(k) => k.value(r2.sqrt()),
+        }
+    }
+
+    /// `∇W` (1/m⁴) for the offset `r` with squared length `r2`.
+    #[inline]
+    pub fn gradient_r2(&self, r: Vec3, r2: f32) -> Vec3 {
+        match self {
+            Self::Poly6(k) => k.gradient_r2(r, r2),
+            Self::CubicSpline(k) => k.gradient(r),
+            Self::WendlandC2(k) => k.gradient(r),
+        }
+    }
+}

@@ -1,0 +1,253 @@
+//! DFSPH: it keeps density at rest to its tolerance, survives degenerate inputs, and is
+//! deterministic and resumable like the state-equation solvers.
+
+use sph_core::boundary::{BoundaryModel, Collider};
+use sph_core::pressure::{Dfsph, PressureForce, PressureModel, Tait};
+use sph_core::scene::{Block, Fluid};
+use sph_core::timestep::tightest;
+use sph_core::{Scene, Simulation, SphError, Vec3};
+
+fn dfsph_scene(spacing: f32) -> Scene {
+    let mut scene = sph_core::presets::dfsph_dam_break(spacing);
+    scene.fluid.spacing = Some(spacing);
+    scene
+}
+
+fn finite(sim: &Simulation) -> bool {
+    sim.positions()
+        .iter()
+        .chain(sim.velocities())
+        .all(|v| v.is_finite())
+        && sim
+            .densities()
+            .iter()
+            .chain(sim.pressures())
+            .all(|v| v.is_finite())
+}
+
+/// Free space (no colliders), DFSPH, gravity: the degenerate cases.
+fn free_dfsph() -> Scene {
+    Scene {
+        fluid: Fluid {
+            spacing: Some(0.02),
+            ..Fluid::default()
+        },
+        pressure: PressureModel::Dfsph(Dfsph::default()),
+        ..Scene::default()
+    }
+}
+
+#[test]
+fn an_isolated_particle_falls_freely_instead_of_dividing_by_zero() {
+    // Regression: DFSPH's factor 1/(|Σ m∇W|² + Σ|m∇W|²) has a zero denominator for a particle
+    // with no neighbours, a known crash in other engines.
+    let mut sim = Simulation::new(free_dfsph()).unwrap();
+    sim.add_particles(&[Vec3::new(0.0, 1.0, 0.0)], &[Vec3::ZERO])
+        .unwrap();
+    sim.advance(0.5).unwrap();
+    assert!(finite(&sim));
+    let v = sim.velocities()[0];
+    assert!((v.y + 9.81 * 0.5).abs() < 1e-3, "free fall gives {v}");
+    assert_eq!(sim.pressures()[0], 0.0);
+}
+
+#[test]
+fn coincident_particles_stay_finite() {
+    let mut sim = Simulation::new(free_dfsph()).unwrap();
+    let same = vec![Vec3::splat(0.3); 8];
+    sim.add_particles(&same, &[Vec3::ZERO; 8]).unwrap();
+    let mut near = same.clone();
+    near.iter_mut()
+        .enumerate()
+        .for_each(|(i, p)| p.x += i as f32 * 1e-9);
+    sim.add_particles(&near, &[Vec3::ZERO; 8]).unwrap();
+    for _ in 0..50 {
+        sim.advance(1e-2).unwrap();
+        assert!(finite(&sim));
+    }
+}
+
+#[test]
+fn a_single_layer_on_a_floor_stays_finite_and_in_the_tank() {
+    let d = 0.02;
+    let scene = Scene {
+        fluid: Fluid {
+            spacing: Some(d),
+            ..Fluid::default()
+        },
+        pressure: PressureModel::Dfsph(Dfsph::default()),
+        blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::new(0.4, d, 0.4))],
+        colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(0.4, 0.2, 0.4))],
+        boundary: BoundaryModel::Particles,
+        ..Scene::default()
+    };
+    let mut sim = Simulation::new(scene).unwrap();
+    assert_eq!(sim.len(), 400);
+    for _ in 0..20 {
+        sim.advance(0.05).unwrap();
+        assert!(finite(&sim));
+        assert!(sim.positions().iter().all(|p| p.y > 0.0 && p.y < 0.2));
+    }
+    assert!(sim.diagnostics().max_speed < 0.5, "{:?}", sim.diagnostics());
+}
+
+#[test]
+fn every_step_of_a_dam_break_meets_the_density_tolerance() {
+    let mut sim = Simulation::new(dfsph_scene(0.04)).unwrap();
+    let tolerance = Dfsph::default().density_tolerance;
+    let (mut steps, mut worst, mut iterations) = (0, 0.0f32, 0u64);
+    while sim.time() < 1.0 {
+        let d = one_step(&mut sim);
+        assert!(
+            d.pressure_solve.error <= tolerance,
+            "t = {:.3} s: density error {} after {} iterations",
+            d.time,
+            d.pressure_solve.error,
+            d.pressure_solve.iterations
+        );
+        worst = worst.max(d.pressure_solve.error);
+        iterations += d.pressure_solve.iterations as u64;
+        steps += 1;
+    }
+    println!(
+        "{steps} steps, worst solver density error {:.4} %, {:.1} iterations per step",
+        100.0 * worst,
+        iterations as f64 / steps as f64
+    );
+}
+
+/// One step of the length the limits give now, so that every step's report is seen.
+fn one_step(sim: &mut Simulation) -> sph_core::Diagnostics {
+    let (_, dt) = tightest(&sim.time_step_limits());
+    *sim.step(dt.min(sim.scene().time.max_dt)).unwrap()
+}
+
+#[test]
+fn steps_are_milliseconds_long_where_weakly_compressible_ones_are_tenths() {
+    let mut dfsph = Simulation::new(dfsph_scene(0.04)).unwrap();
+    dfsph.advance(0.3).unwrap();
+    let d = dfsph.diagnostics();
+    let mut tait = dfsph_scene(0.04);
+    tait.pressure = PressureModel::Tait(Tait {
+        speed_of_sound: 10.0 * (2.0 * 9.81f32 * 0.4).sqrt(),
+        ..Tait::default()
+    });
+    let mut tait = Simulation::new(tait).unwrap();
+    tait.advance(0.3).unwrap();
+    println!(
+        "after 0.3 s: DFSPH {} steps (last {:.2e} s, {:?}), Tait {} steps (last {:.2e} s, {:?})",
+        d.steps,
+        d.dt,
+        d.limit,
+        tait.diagnostics().steps,
+        tait.diagnostics().dt,
+        tait.diagnostics().limit
+    );
+    assert!(d.dt > 1e-3, "DFSPH step {}", d.dt);
+    assert!(
+        tait.diagnostics().dt < 1e-3,
+        "Tait step {}",
+        tait.diagnostics().dt
+    );
+    assert!(tait.diagnostics().steps > 3 * d.steps);
+}
+
+#[test]
+fn results_are_bitwise_identical_with_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut sim = Simulation::new(dfsph_scene(0.04)).unwrap();
+            sim.advance(0.1).unwrap();
+            (
+                sim.positions().to_vec(),
+                sim.velocities().to_vec(),
+                sim.pressures().to_vec(),
+                *sim.diagnostics(),
+                sim.collider_forces().to_vec(),
+            )
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.3.steps > 10);
+    assert_eq!(one.0, two.0, "positions differ");
+    assert_eq!(one.1, two.1, "velocities differ");
+    assert_eq!(one.2, two.2, "pressures differ");
+    assert_eq!(one.3, two.3, "diagnostics differ");
+    assert_eq!(one.4, two.4, "collider forces differ");
+}
+
+#[test]
+fn a_resumed_checkpoint_continues_bit_for_bit_with_its_warm_start() {
+    let mut whole = Simulation::new(dfsph_scene(0.04)).unwrap();
+    whole.advance_to(0.1).unwrap();
+    let text = serde_json::to_string(&whole.checkpoint()).unwrap();
+    whole.advance_to(0.2).unwrap();
+    let mut resumed = Simulation::from_checkpoint(serde_json::from_str(&text).unwrap()).unwrap();
+    resumed.advance_to(0.2).unwrap();
+    assert_eq!(resumed.positions(), whole.positions());
+    assert_eq!(resumed.velocities(), whole.velocities());
+    assert_eq!(resumed.diagnostics(), whole.diagnostics());
+}
+
+#[test]
+fn settings_out_of_range_are_named() {
+    let mut scene = dfsph_scene(0.04);
+    scene.pressure = PressureModel::Dfsph(Dfsph {
+        density_tolerance: 0.0,
+        divergence_tolerance: f32::NAN,
+        max_iterations: 0,
+        divergence: true,
+    });
+    scene.pressure_force = PressureForce::Muller2003;
+    let message = match Simulation::new(scene) {
+        Err(e @ SphError::InvalidScene(_)) => e.to_string(),
+        other => panic!("expected a scene error, got {other:?}"),
+    };
+    for field in [
+        "pressure.density_tolerance",
+        "pressure.divergence_tolerance",
+        "pressure.max_iterations",
+        "pressure_force",
+    ] {
+        assert!(message.contains(field), "{field} missing from: {message}");
+    }
+}
+
+#[test]
+fn a_dfsph_scene_reads_from_toml() {
+    let scene = Scene::from_toml_str(
+        r#"
+        boundary = "particles"
+        [fluid]
+        spacing = 0.05
+        kernel = "wendland_c2"
+        [pressure]
+        model = "dfsph"
+        density_tolerance = 0.001
+        [[blocks]]
+        region = { type = "box", min = [0.0, 0.0, 0.0], max = [0.2, 0.2, 0.2] }
+        [[colliders]]
+        side = "container"
+        translation = [0.25, 0.25, 0.25]
+        shape = { type = "cuboid", half_extents = [0.25, 0.25, 0.25] }
+        "#,
+    )
+    .unwrap();
+    let sim = Simulation::new(scene).unwrap();
+    assert_eq!(
+        sim.resolution().kernel,
+        sph_core::kernel::SmoothingKernel::WendlandC2
+    );
+    assert!(matches!(
+        sim.scene().pressure,
+        PressureModel::Dfsph(Dfsph {
+            density_tolerance: 0.001,
+            max_iterations: 100,
+            ..
+        })
+    ));
+}
