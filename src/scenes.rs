@@ -9,7 +9,7 @@ pub struct Builtin {
 }
 
 /// Every built-in scene; the first is the default.
-pub const BUILTIN: [Builtin; 5] = [
+pub const BUILTIN: [Builtin; 6] = [
     Builtin {
         name: "pour_glass",
         toml: include_str!("../scenes/pour_glass.toml"),
@@ -29,6 +29,10 @@ pub const BUILTIN: [Builtin; 5] = [
     Builtin {
         name: "hydrostatic",
         toml: include_str!("../scenes/hydrostatic.toml"),
+    },
+    Builtin {
+        name: "dfsph_dam_break",
+        toml: include_str!("../scenes/dfsph_dam_break.toml"),
     },
 ];
 

@@ -81,7 +81,14 @@ fn every_builtin_scene_runs_and_writes_frames_a_gif_and_a_summary() {
         .collect();
     assert_eq!(
         names,
-        ["pour_glass", "dam_break", "drop", "interact", "hydrostatic"],
+        [
+            "pour_glass",
+            "dam_break",
+            "drop",
+            "interact",
+            "hydrostatic",
+            "dfsph_dam_break"
+        ],
         "{listing}"
     );
     for line in listing.lines() {
@@ -228,7 +235,7 @@ fn bad_scene_files_are_reported_with_the_field_and_the_place() {
     let stderr = String::from_utf8_lossy(&missing.stderr);
     assert!(
         stderr
-            .contains("not a built-in scene (pour_glass, dam_break, drop, interact, hydrostatic)"),
+            .contains("not a built-in scene (pour_glass, dam_break, drop, interact, hydrostatic, dfsph_dam_break)"),
         "{stderr}"
     );
     let bad_fps = sphfluid(&[

@@ -19,6 +19,9 @@ pub enum TimeStepLimit {
     BodyForce,
     /// Capillary waves `0.25 √(ρ₀h³/(2πσ))`.
     Capillary,
+    /// DFSPH's convergence: half the last step after a solve ran out of iterations, else at
+    /// most 1.5 times the last step.
+    Convergence,
     /// The user's largest step, `time.max_dt`.
     MaxDt,
     /// The time left to the target of `advance`.
@@ -35,6 +38,9 @@ impl fmt::Display for TimeStepLimit {
             Self::Viscous => "viscous (0.125·h²/ν)",
             Self::BodyForce => "body-force (0.25·√(h/|a|))",
             Self::Capillary => "capillary (0.25·√(ρ₀h³/(2πσ)))",
+            Self::Convergence => {
+                "solver convergence (½ the last step after max_iterations, else ≤ 1.5×)"
+            }
             Self::MaxDt => "time.max_dt",
             Self::Remaining => "remaining time",
             Self::Fixed => "fixed step",

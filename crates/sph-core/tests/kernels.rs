@@ -232,3 +232,30 @@ fn the_cubic_spline_is_continuous_with_its_slope_where_its_pieces_meet() {
     let slope = |r: f32| k.gradient(Vec3::X * r).x;
     assert!((slope(below) - slope(above)).abs() < 1e-3 * slope(below).abs());
 }
+
+#[test]
+fn the_lattice_gradient_factor_approaches_one_as_the_support_grows() {
+    use sph_core::kernel::{DensityKernel, SmoothingKernel};
+    use sph_core::scene::lattice_gradient_factor;
+    let d = 0.01;
+    for kernel in [
+        SmoothingKernel::Poly6,
+        SmoothingKernel::CubicSpline,
+        SmoothingKernel::WendlandC2,
+    ] {
+        let at = |ratio: f32| lattice_gradient_factor(d, &DensityKernel::new(kernel, ratio * d));
+        // The sum is a quadrature of −∫ y ∂W/∂y dV = 1 (by parts, W normalised); it converges
+        // as more lattice points fall inside the support (measured: within 6 % at h = 2d, within
+        // 1 % at h = 3d for all three).
+        assert!(
+            (at(2.0) - 1.0).abs() < 0.06,
+            "{kernel:?} at h = 2d: {}",
+            at(2.0)
+        );
+        assert!(
+            (at(3.0) - 1.0).abs() < 0.01,
+            "{kernel:?} at h = 3d: {}",
+            at(3.0)
+        );
+    }
+}

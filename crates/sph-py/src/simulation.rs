@@ -190,6 +190,19 @@ impl PySimulation {
         Ok(PyArray1::from_slice(py, self.lock(py)?.pressures()))
     }
 
+    /// The force in N the fluid exerted on each collider in the last step through its boundary
+    /// particles (zero with `boundary = "collide"`): a new `(C, 3)` float32 array.
+    #[getter]
+    fn collider_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        vec3_array(py, self.lock(py)?.collider_forces())
+    }
+
+    /// The number of boundary particles sampled on the colliders (0 with `collide`).
+    #[getter]
+    fn boundary_particle_count(&self, py: Python<'_>) -> PyResult<usize> {
+        Ok(self.lock(py)?.boundary_particle_count())
+    }
+
     /// Stable particle ids (storage is re-sorted every step): a new `(N,)` uint32 array.
     #[getter]
     fn ids<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u32>>> {
@@ -227,10 +240,13 @@ impl PySimulation {
     }
 
     /// The diagnostics of the last call as a dict: `time` (s), `dt` (s, the last substep),
-    /// `limit` (what bounded it: acoustic, viscous, body_force, capillary, max_dt, remaining or
-    /// fixed), `steps` (all so far), `substeps` (in the last call), `particles`,
+    /// `limit` (what bounded it: acoustic, velocity_cfl (DFSPH), viscous, body_force, capillary,
+    /// max_dt, remaining or fixed), `steps` (all so far), `substeps` (in the last call),
+    /// `particles`,
     /// `mean_density_error` and `max_density_error` (fractions of ρ₀), `kinetic_energy` (J),
-    /// `max_speed` (m/s), `mean_neighbours`, `emitted` and `removed` (particles, in total).
+    /// `max_speed` (m/s), `mean_neighbours`, `emitted` and `removed` (particles, in total), and
+    /// for DFSPH `pressure_solve` and `divergence_solve` (each `{"iterations", "error"}` of the
+    /// last substep; zero for the state equations).
     #[getter]
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let text = serde_json::to_string(self.lock(py)?.diagnostics())

@@ -388,3 +388,25 @@ def test_value_ranges_may_be_any_pair_and_bad_sizes_are_argument_errors(sim):
     for w, h in [(-1, 10), (0, 10), (2**40, 1)]:
         with pytest.raises(sphfluid.ArgumentError, match="size"):
             sphfluid.Renderer(w, h)
+
+
+def test_dfsph_with_boundary_particles_reports_its_solves_and_the_walls_force():
+    fields = dict(SMALL)
+    fields["pressure"] = {"model": "dfsph", "density_tolerance": 1e-4}
+    fields["boundary"] = "particles"
+    s = sphfluid.Simulation(sphfluid.Scene.from_dict(fields))
+    assert s.boundary_particle_count > 0
+    s.advance(0.1)
+    d = s.diagnostics
+    assert d["pressure_solve"]["iterations"] >= 2
+    assert d["pressure_solve"]["error"] <= 1e-4
+    forces = s.collider_forces
+    assert forces.shape == (1, 3) and forces.dtype == np.float32
+    # The tank holds the water up: the force on it points down.
+    assert forces[0, 1] < 0
+
+
+def test_collide_boundaries_feel_no_force(sim):
+    sim.advance(0.01)
+    assert not sim.collider_forces.any()
+    assert sim.boundary_particle_count == 0

@@ -62,8 +62,8 @@ pub struct Resolution {
     /// The kernel of density and pressure.
     pub kernel: SmoothingKernel,
     /// `1/C` for the kernel's gradient on the rest lattice ([`lattice_gradient_factor`]):
-    /// DFSPH scales its pressure acceleration by it, so that the pressure that holds fluid at
-    /// rest is `ρ₀ g depth`, not 4 % less.
+    /// DFSPH scales its pressure acceleration by it, so that the SPH gradient of a linear
+    /// pressure is exact on the lattice, as the calibrated mass makes its density exact.
     pub gradient_correction: f32,
 }
 
@@ -140,7 +140,8 @@ pub fn lattice_mass(rho0: f32, d: f32, kernel: &DensityKernel) -> f32 {
 
 /// How much the symmetric SPH gradient `Σ_j V (f_i + f_j) ∇W_ij` overestimates the gradient of a
 /// linear field `f` on a simple cubic lattice of spacing `d` (m) with volumes `V = 1/Σ_j W`:
-/// `C = V Σ_j y_j (∇W(−x_j))_y`. 1.04 for the cubic spline at `h = 2d`.
+/// `C = V Σ_j y_j (∇W(−x_j))_y`: 1.02 for the cubic spline at `h = 2d`, 1.05 for poly6, 0.95
+/// for Wendland C2.
 pub fn lattice_gradient_factor(d: f32, kernel: &DensityKernel) -> f32 {
     let h = kernel.support();
     let n = (h / d).ceil() as i32;

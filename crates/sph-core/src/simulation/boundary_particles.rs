@@ -73,40 +73,39 @@ impl BoundaryParticles {
     }
 
     /// The force (N) the fluid's pressure exerts on each of `count` colliders through the samples:
-    /// the reaction to the walls' push `m Ψ_b s (p_i/ρ_i²) ∇W_ib` on every fluid particle `i`
-    /// (sorted positions `x` in `grid`, pressures `p` in Pa, densities `rho`), with `s` the
-    /// pressure gradient's scale. Summed per sample, then per collider in sample order, so the
-    /// result does not depend on the thread count.
-    #[allow(clippy::too_many_arguments)]
+    /// the reaction to the walls' push `Ψ_b w_i ∇W_ib` on every sorted fluid particle `i` at
+    /// `x` (the positions the lists were built for), with weights `w_i = m s p_i/ρ_i²` (`s` the
+    /// pressure gradient's scale). Summed over fixed chunks of particles, then chunk by chunk,
+    /// so the result does not depend on the thread count.
     pub fn forces(
         &self,
         count: usize,
-        grid: &NeighbourGrid,
         x: &[Vec3],
-        p: &[f32],
-        rho: &[f32],
+        weights: &[f32],
         kernel: &DensityKernel,
-        mass_scale: f32,
     ) -> Vec<Vec3> {
         use rayon::prelude::*;
-        let per_sample: Vec<Vec3> = self
-            .positions
-            .par_iter()
-            .zip(self.psi.par_iter())
-            .map(|(&xb, &psi)| {
-                let mut sum = Vec3::ZERO;
-                grid.for_each_neighbour(x, xb, |i, r, r2| {
-                    // r = x_b − x_i; the gradient at the fluid particle is ∇W(x_i − x_b).
-                    sum += kernel.gradient_r2(-r, r2) * (p[i] / (rho[i] * rho[i]));
-                });
-                sum * (psi * mass_scale)
+        const CHUNK: usize = 1024;
+        let view = self.view();
+        let partial: Vec<Vec<Vec3>> = (0..x.len().div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut totals = vec![Vec3::ZERO; count];
+                for i in c * CHUNK..((c + 1) * CHUNK).min(x.len()) {
+                    view.for_each_near(i, x[i], |b, r, r2| {
+                        totals[self.colliders[b] as usize] +=
+                            kernel.gradient_r2(r, r2) * (self.psi[b] * weights[i]);
+                    });
+                }
+                totals
             })
             .collect();
-        let mut totals = vec![Vec3::ZERO; count];
-        for (f, &c) in per_sample.iter().zip(&self.colliders) {
-            totals[c as usize] += *f;
-        }
-        totals
+        partial
+            .iter()
+            .fold(vec![Vec3::ZERO; count], |mut sum, part| {
+                sum.iter_mut().zip(part).for_each(|(s, p)| *s += *p);
+                sum
+            })
     }
 
     /// What the passes read.

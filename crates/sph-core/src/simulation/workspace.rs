@@ -27,6 +27,8 @@ pub(crate) struct Workspace {
     pub dfsph: dfsph::Scratch,
     pub density: SolveReport,
     pub divergence: SolveReport,
+    /// `m s p/ρ²` of this step's particles, for the force on the colliders.
+    pub force_weights: Vec<f32>,
 }
 
 impl Workspace {
