@@ -50,7 +50,7 @@ pub enum Shape {
         /// Thickness of the wall and the base in metres, less than the radius and the height.
         thickness: f32,
         /// Segments around the circle, 3 to 1024 (default 48).
-        #[serde(default = "default_segments")]
+        #[serde(default = "default_segments", deserialize_with = "segments")]
         segments: u32,
     },
     /// A closed triangle mesh with outward-facing (counter-clockwise) triangles.
@@ -214,6 +214,10 @@ impl Shape {
 
 fn default_segments() -> u32 {
     48
+}
+
+fn segments<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    crate::scene::validate::whole_number(d, "shape.segments")
 }
 
 /// A drinking glass as a closed, outward-oriented triangle mesh, standing on `y = 0` with its

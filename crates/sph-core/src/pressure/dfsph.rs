@@ -17,9 +17,14 @@ pub struct Dfsph {
     /// dimensionless: 1e-3 (0.1 %) by default, as SPlisHSPlasH.
     pub divergence_tolerance: f32,
     /// The most iterations of each solve per step; a solve that reaches it reports its error.
+    #[serde(deserialize_with = "max_iterations")]
     pub max_iterations: u32,
     /// Whether to run the divergence-free solve (it keeps the density solve's work small).
     pub divergence: bool,
+}
+
+fn max_iterations<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    crate::scene::validate::whole_number(d, "pressure.max_iterations")
 }
 
 impl Default for Dfsph {

@@ -3,6 +3,25 @@
 use crate::error::{FieldError, FieldErrors, SphError};
 use crate::math::Vec3;
 
+/// A whole number in `0..=u32::MAX` read from any number, with an error that names `field`:
+/// inside a tagged table (`[pressure]`, a collider's `shape`) the parser's own error loses the
+/// field's name and place.
+pub(crate) fn whole_number<'de, D: serde::Deserializer<'de>>(
+    d: D,
+    field: &str,
+) -> Result<u32, D::Error> {
+    use serde::Deserialize;
+    let v = f64::deserialize(d)?;
+    if v.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&v) {
+        Ok(v as u32)
+    } else {
+        Err(serde::de::Error::custom(format!(
+            "{field}: must be a whole number in 0..={}, got {v}",
+            u32::MAX
+        )))
+    }
+}
+
 /// Gathers the problems of a scene with their field paths.
 #[derive(Debug, Default)]
 pub struct Problems(Vec<FieldError>);
