@@ -8,9 +8,7 @@ use sph_core::timestep::tightest;
 use sph_core::{Scene, Simulation, SphError, Vec3};
 
 fn dfsph_scene(spacing: f32) -> Scene {
-    let mut scene = sph_core::presets::dfsph_dam_break(spacing);
-    scene.fluid.spacing = Some(spacing);
-    scene
+    sph_core::presets::dfsph_dam_break(spacing)
 }
 
 fn finite(sim: &Simulation) -> bool {

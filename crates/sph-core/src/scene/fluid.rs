@@ -124,17 +124,9 @@ impl Fluid {
 /// The mass that gives a simple cubic lattice of spacing `d` (m) the density `rho0` in its
 /// interior under the sum of `kernel`: `m = ρ₀ / Σ_j W(|x_j|)`.
 pub fn lattice_mass(rho0: f32, d: f32, kernel: &DensityKernel) -> f32 {
-    let h = kernel.support();
-    let n = (h / d).ceil() as i32;
-    let mut sum = 0.0f64;
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let r2 = (d * d) * (i * i + j * j + k * k) as f32;
-                sum += kernel.value_r2(r2) as f64;
-            }
-        }
-    }
+    let sum: f64 = lattice_sites(d, kernel)
+        .map(|[i, j, k]| kernel.value_r2((d * d) * (i * i + j * j + k * k) as f32) as f64)
+        .sum();
     (rho0 as f64 / sum) as f32
 }
 
@@ -143,17 +135,18 @@ pub fn lattice_mass(rho0: f32, d: f32, kernel: &DensityKernel) -> f32 {
 /// `C = V Σ_j y_j (∇W(−x_j))_y`: 1.02 for the cubic spline at `h = 2d`, 1.05 for poly6, 0.95
 /// for Wendland C2.
 pub fn lattice_gradient_factor(d: f32, kernel: &DensityKernel) -> f32 {
-    let h = kernel.support();
-    let n = (h / d).ceil() as i32;
     let (mut weights, mut moments) = (0.0f64, 0.0f64);
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let x = crate::math::Vec3::new(i as f32, j as f32, k as f32) * d;
-                weights += kernel.value_r2(x.length_squared()) as f64;
-                moments += (x.y * kernel.gradient_r2(-x, x.length_squared()).y) as f64;
-            }
-        }
+    for [i, j, k] in lattice_sites(d, kernel) {
+        let x = crate::math::Vec3::new(i as f32, j as f32, k as f32) * d;
+        weights += kernel.value_r2(x.length_squared()) as f64;
+        moments += (x.y * kernel.gradient_r2(-x, x.length_squared()).y) as f64;
     }
     (moments / weights) as f32
+}
+
+/// The integer coordinates of the sites of a cubic lattice of spacing `d` (m) around the origin
+/// that the kernel's support can reach, origin included, in a fixed order.
+fn lattice_sites(d: f32, kernel: &DensityKernel) -> impl Iterator<Item = [i32; 3]> {
+    let n = (kernel.support() / d).ceil() as i32;
+    (-n..=n).flat_map(move |i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| [i, j, k])))
 }

@@ -237,14 +237,17 @@ impl Simulation {
     /// Integrates (with DFSPH's density solve between the velocity and the position update),
     /// resolves collisions and commits — unless something became non-finite.
     fn finish(&mut self, dt: f32, limit: TimeStepLimit) -> Result<()> {
-        let natural = tightest(&self.current_limits())
-            .1
-            .min(self.scene.time.max_dt);
+        // DFSPH's longest stable step, for the share of leftover compression this one removes.
+        let natural = self.scene.pressure.dfsph().map(|_| {
+            tightest(&self.current_limits())
+                .1
+                .min(self.scene.time.max_dt)
+        });
         let ws = &mut self.ws;
         let n = ws.positions.len();
         ws.next_positions.resize(n, crate::math::Vec3::ZERO);
         ws.next_velocities.resize(n, crate::math::Vec3::ZERO);
-        if let Some(settings) = self.scene.pressure.dfsph() {
+        if let (Some(settings), Some(natural)) = (self.scene.pressure.dfsph(), natural) {
             passes::predict_velocities(
                 dt,
                 &ws.velocities,
