@@ -27,6 +27,7 @@ pub mod neighbour;
 pub mod pressure;
 pub mod scene;
 pub mod simulation;
+pub mod study;
 pub mod timestep;
 
 pub use error::{FieldError, Result, SphError};

@@ -1,0 +1,89 @@
+//! Water settling in a closed tank, scored against hydrostatics.
+//!
+//! After `SETTLE` seconds, twenty samples over `AVERAGED` seconds: the pressure of the interior
+//! (a support radius from walls and surface) is fitted with a line in height and extrapolated
+//! to the floor, and compared with the weight per area `ρ₀gH`, `H` the height the fluid's mass
+//! has at rest density. Averaging matters for DFSPH, whose pressure alternates step to step.
+
+use super::{Measured, Metric};
+use crate::pressure::PressureModel;
+use crate::{Scene, Simulation, presets};
+
+/// Tank width and water height, m.
+const SIZE: f32 = 0.1;
+/// The free-fall speed `√(2gH)` of the water's height, m/s.
+pub(super) const SPEED: f32 = 1.4007;
+const G: f64 = 9.81;
+const SETTLE: f64 = 1.0;
+const AVERAGED: f64 = 0.1;
+const SAMPLES: usize = 20;
+
+pub(super) fn scene(resolution: u32) -> Scene {
+    let d = SIZE / resolution as f32;
+    presets::hydrostatic(d, SIZE, SIZE, PressureModel::default(), 0.1)
+}
+
+pub(super) fn run(sim: &mut Simulation) -> Measured {
+    let mut out = Measured::new();
+    if let Err(e) = sim.advance_to(SETTLE - AVERAGED) {
+        out.failure = Some(e.to_string());
+        return out;
+    }
+    let r = sim.resolution();
+    let mass = f64::from(r.mass) * sim.len() as f64;
+    let rho0 = f64::from(r.rest_density);
+    let depth = mass / (rho0 * f64::from(SIZE * SIZE));
+    let (mut bottom, mut mean, mut max, mut kinetic) = (0.0, 0.0, 0.0f64, 0.0);
+    for i in 1..=SAMPLES {
+        let t = SETTLE - AVERAGED + AVERAGED * i as f64 / SAMPLES as f64;
+        if let Err(e) = sim.advance_to(t) {
+            out.failure = Some(e.to_string());
+            return out;
+        }
+        bottom += floor_pressure(sim, depth) / SAMPLES as f64;
+        let d = sim.diagnostics();
+        mean += f64::from(d.mean_density_error) / SAMPLES as f64;
+        max = max.max(f64::from(d.max_density_error));
+        kinetic += d.kinetic_energy / SAMPLES as f64;
+    }
+    out.set(
+        Metric::BottomPressure,
+        (bottom / (rho0 * G * depth) - 1.0).abs(),
+    );
+    out.set(Metric::MeanDensity, mean);
+    out.set(Metric::MaxDensity, max);
+    out.set(Metric::ResidualKinetic, kinetic / (0.5 * mass * G * depth));
+    out
+}
+
+/// The interior's pressure fitted as `p(y) = p₀ + s y` by least squares, at `y = 0` (Pa).
+fn floor_pressure(sim: &Simulation, depth: f64) -> f64 {
+    let h = sim.resolution().support_radius;
+    let top = depth as f32 - h;
+    let inside = |v: f32| v > h && v < SIZE - h;
+    let (mut n, mut sy, mut sp, mut syy, mut syp) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (x, &p) in sim.positions().iter().zip(sim.pressures()) {
+        if inside(x.x) && inside(x.z) && x.y > h && x.y < top {
+            let (y, p) = (f64::from(x.y), f64::from(p));
+            n += 1.0;
+            sy += y;
+            sp += p;
+            syy += y * y;
+            syp += y * p;
+        }
+    }
+    let denominator = n * syy - sy * sy;
+    if n < 2.0 || denominator <= 0.0 {
+        return sp / n.max(1.0);
+    }
+    let slope = (n * syp - sy * sp) / denominator;
+    (sp - slope * sy) / n
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_characteristic_speed_is_free_fall_from_the_surface() {
+        assert!((super::SPEED - (2.0 * 9.81 * super::SIZE).sqrt()).abs() < 1e-4);
+    }
+}

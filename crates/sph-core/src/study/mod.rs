@@ -1,0 +1,488 @@
+//! The speed–accuracy study: validation benchmarks run over a grid of settings, each run
+//! reporting what it cost and how far it is from experiment or theory.
+//!
+//! A [`Case`] is one benchmark at one setting of every knob; [`run_case`] runs it and returns
+//! an [`Outcome`]. Runs are independent and deterministic (the metrics of a case are the same on
+//! any machine with any thread count; only the costs vary), so a study can be spread over
+//! processes or machines and merged.
+
+mod dam_break;
+mod droplet;
+mod hydrostatic;
+pub mod pareto;
+pub mod reference;
+pub mod stability;
+
+use crate::boundary::BoundaryModel;
+use crate::error::SphError;
+use crate::pressure::{Dfsph, Muller2003, PressureModel, Tait};
+use crate::scene::validate::Problems;
+use crate::{Scene, Simulation};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::time::Instant;
+
+/// A validation scene with a known answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Benchmark {
+    /// Martin & Moyce's collapsing column (n² = 2), scored against the experiment for T ≤ 3.
+    DamBreak,
+    /// Water settling in a closed tank, scored against hydrostatic theory.
+    Hydrostatic,
+    /// A free drop without gravity oscillating in Rayleigh's n = 2 mode.
+    Droplet,
+    /// A cube of water without gravity pulled toward a sphere by surface tension.
+    CubeToSphere,
+}
+
+impl Benchmark {
+    /// Every benchmark, in study order.
+    pub const ALL: [Self; 4] = [
+        Self::DamBreak,
+        Self::Hydrostatic,
+        Self::Droplet,
+        Self::CubeToSphere,
+    ];
+
+    /// The snake_case name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::DamBreak => "dam_break",
+            Self::Hydrostatic => "hydrostatic",
+            Self::Droplet => "droplet",
+            Self::CubeToSphere => "cube_to_sphere",
+        }
+    }
+
+    /// What [`Case::resolution`] counts for this benchmark.
+    pub fn resolution_meaning(self) -> &'static str {
+        match self {
+            Self::DamBreak => "particles across the column's width a",
+            Self::Hydrostatic => "particles across the water's height",
+            Self::Droplet | Self::CubeToSphere => "particles across the drop's radius",
+        }
+    }
+
+    fn has_walls(self) -> bool {
+        matches!(self, Self::DamBreak | Self::Hydrostatic)
+    }
+}
+
+/// The pressure solvers the study compares, each tuned to the benchmark's characteristic speed
+/// `v` (free fall `√(2gH)` for the gravity scenes, the capillary `√(2σ/(ρ₀R))` for the drops).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Solver {
+    /// Müller's gas `p = k(ρ − ρ₀)` with `k = (5v)²`: density varies by about 4 %.
+    MullerSoft,
+    /// Müller's gas with `k = (20v)²`: about 0.25 %.
+    MullerStiff,
+    /// Tait's equation with `c = 10v`: about 1 %.
+    Tait,
+    /// DFSPH to 0.1 % mean density error and 1 % divergence error.
+    DfsphLoose,
+    /// DFSPH to SPlisHSPlasH's defaults, 0.01 % and 0.1 %.
+    DfsphTight,
+}
+
+impl Solver {
+    /// Every solver, in study order.
+    pub const ALL: [Self; 5] = [
+        Self::MullerSoft,
+        Self::MullerStiff,
+        Self::Tait,
+        Self::DfsphLoose,
+        Self::DfsphTight,
+    ];
+
+    /// The snake_case name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MullerSoft => "muller_soft",
+            Self::MullerStiff => "muller_stiff",
+            Self::Tait => "tait",
+            Self::DfsphLoose => "dfsph_loose",
+            Self::DfsphTight => "dfsph_tight",
+        }
+    }
+
+    /// The pressure model for characteristic speed `v` (m/s).
+    pub fn pressure(self, v: f32) -> PressureModel {
+        let muller = |c: f32| {
+            PressureModel::Muller2003(Muller2003 {
+                stiffness: c * c,
+                allow_negative: false,
+            })
+        };
+        match self {
+            Self::MullerSoft => muller(5.0 * v),
+            Self::MullerStiff => muller(20.0 * v),
+            Self::Tait => PressureModel::Tait(Tait {
+                speed_of_sound: 10.0 * v,
+                gamma: 7.0,
+                allow_negative: false,
+            }),
+            Self::DfsphLoose => PressureModel::Dfsph(Dfsph {
+                density_tolerance: 1e-3,
+                divergence_tolerance: 1e-2,
+                ..Dfsph::default()
+            }),
+            Self::DfsphTight => PressureModel::Dfsph(Dfsph::default()),
+        }
+    }
+
+    /// The boundary model the solver is meant for: DFSPH needs boundary particles to see walls.
+    pub fn default_boundary(self) -> BoundaryModel {
+        match self {
+            Self::DfsphLoose | Self::DfsphTight => BoundaryModel::Particles,
+            _ => BoundaryModel::Collide,
+        }
+    }
+}
+
+/// One run of the study: a benchmark at one setting of every knob.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// The validation scene.
+    pub benchmark: Benchmark,
+    /// Particles across the benchmark's length ([`Benchmark::resolution_meaning`]), 2 to 200.
+    pub resolution: u32,
+    /// The pressure solver.
+    pub solver: Solver,
+    /// The CFL factor `λ` (acoustic for the state equations, velocity for DFSPH), in (0, 1].
+    pub cfl: f32,
+    /// Support radius over spacing `h/d`, 1.2 to 4.
+    pub support_ratio: f32,
+    /// How the fluid feels the walls (ignored by the drops, which have none).
+    pub boundary: BoundaryModel,
+}
+
+impl Case {
+    /// The benchmark at `resolution` with `solver` and every other knob at its default.
+    pub fn new(benchmark: Benchmark, resolution: u32, solver: Solver) -> Self {
+        Self {
+            benchmark,
+            resolution,
+            solver,
+            cfl: 0.4,
+            support_ratio: 2.0,
+            boundary: solver.default_boundary(),
+        }
+    }
+
+    /// Checks every knob, naming the ones out of range.
+    pub fn validate(&self) -> Result<(), SphError> {
+        let mut p = Problems::default();
+        if !(2..=200).contains(&self.resolution) {
+            p.push(
+                "case.resolution",
+                format!(
+                    "must be a whole number from 2 to 200, got {}",
+                    self.resolution
+                ),
+            );
+        }
+        p.in_range("case.cfl", self.cfl, 1e-3, 1.0);
+        p.in_range("case.support_ratio", self.support_ratio, 1.2, 4.0);
+        p.into_result()
+    }
+
+    /// A short label naming every knob, e.g. `dam_break/12/tait/cfl0.4/h2/collide`.
+    pub fn label(&self) -> String {
+        let boundary = match self.boundary {
+            BoundaryModel::Collide => "collide",
+            BoundaryModel::Particles => "particles",
+        };
+        format!(
+            "{}/{}/{}/cfl{}/h{}/{}",
+            self.benchmark.name(),
+            self.resolution,
+            self.solver.name(),
+            self.cfl,
+            self.support_ratio,
+            if self.benchmark.has_walls() {
+                boundary
+            } else {
+                "free"
+            }
+        )
+    }
+
+    /// The scene this case runs.
+    pub fn scene(&self) -> Scene {
+        let mut scene = match self.benchmark {
+            Benchmark::DamBreak => dam_break::scene(self.resolution),
+            Benchmark::Hydrostatic => hydrostatic::scene(self.resolution),
+            Benchmark::Droplet => droplet::sphere(self.resolution),
+            Benchmark::CubeToSphere => droplet::cube(self.resolution),
+        };
+        let v = match self.benchmark {
+            Benchmark::DamBreak => dam_break::SPEED,
+            Benchmark::Hydrostatic => hydrostatic::SPEED,
+            Benchmark::Droplet | Benchmark::CubeToSphere => droplet::SPEED,
+        };
+        scene.pressure = self.solver.pressure(v);
+        scene.fluid.support_ratio = self.support_ratio;
+        scene.time.cfl = self.cfl;
+        scene.boundary = self.boundary;
+        scene
+    }
+}
+
+impl fmt::Display for Case {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.label())
+    }
+}
+
+/// An accuracy measure; every one is an error, 0 when perfect, dimensionless.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// Dam break: RMS relative error of the surge front `Z(T)` against the experiment, `T ≤ 3`.
+    FrontRms,
+    /// Dam break: RMS relative error of the residual height `H(τ)` over the same times.
+    HeightRms,
+    /// Dam break: the most the front passed Ritter's bound `1 + 2T` (in units of `a`; ≤ 0 when
+    /// it never did). A check, not an error to trade.
+    FrontPastRitter,
+    /// Hydrostatic: `|p(0)/(ρ₀gH) − 1|` for the floor pressure extrapolated from the interior.
+    BottomPressure,
+    /// Hydrostatic: mean compression `ρ/ρ₀ − 1` after settling.
+    MeanDensity,
+    /// Hydrostatic: largest compression after settling.
+    MaxDensity,
+    /// Hydrostatic: kinetic energy left after settling over `MgH/2`.
+    ResidualKinetic,
+    /// Droplet: `|ω/ω_R − 1|` against Rayleigh's `ω_R² = 8σ/(ρ₀R³)`.
+    Frequency,
+    /// Cube to sphere: the cubic part of the shape left after two Rayleigh periods, 1 for the
+    /// starting cube and 0 for any shape without corners.
+    CubeDeformation,
+}
+
+impl Metric {
+    /// Every metric, in study order.
+    pub const ALL: [Self; 9] = [
+        Self::FrontRms,
+        Self::HeightRms,
+        Self::FrontPastRitter,
+        Self::BottomPressure,
+        Self::MeanDensity,
+        Self::MaxDensity,
+        Self::ResidualKinetic,
+        Self::Frequency,
+        Self::CubeDeformation,
+    ];
+
+    /// The snake_case name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::FrontRms => "front_rms",
+            Self::HeightRms => "height_rms",
+            Self::FrontPastRitter => "front_past_ritter",
+            Self::BottomPressure => "bottom_pressure",
+            Self::MeanDensity => "mean_density",
+            Self::MaxDensity => "max_density",
+            Self::ResidualKinetic => "residual_kinetic",
+            Self::Frequency => "frequency",
+            Self::CubeDeformation => "cube_deformation",
+        }
+    }
+
+    /// What the metric measures, in words.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::FrontRms => "dam break: RMS relative error of the surge front Z(T), T ≤ 3",
+            Self::HeightRms => "dam break: RMS relative error of the residual height H(τ), T ≤ 3",
+            Self::FrontPastRitter => {
+                "dam break: most the front passed Ritter's 1 + 2T (≤ 0: never)"
+            }
+            Self::BottomPressure => "hydrostatic: relative error of the floor pressure vs ρ₀gH",
+            Self::MeanDensity => "hydrostatic: mean density error after settling",
+            Self::MaxDensity => "hydrostatic: largest density error after settling",
+            Self::ResidualKinetic => "hydrostatic: kinetic energy left over MgH/2",
+            Self::Frequency => "droplet: relative error of the n = 2 frequency vs Rayleigh",
+            Self::CubeDeformation => "cube to sphere: cubic deformation left (1 = cube, 0 = round)",
+        }
+    }
+
+    /// Whether the metric is an error to trade against cost (all but the Ritter check).
+    pub fn is_traded(self) -> bool {
+        self != Self::FrontPastRitter
+    }
+
+    /// The benchmark that measures it.
+    pub fn benchmark(self) -> Benchmark {
+        match self {
+            Self::FrontRms | Self::HeightRms | Self::FrontPastRitter => Benchmark::DamBreak,
+            Self::BottomPressure | Self::MeanDensity | Self::MaxDensity | Self::ResidualKinetic => {
+                Benchmark::Hydrostatic
+            }
+            Self::Frequency => Benchmark::Droplet,
+            Self::CubeDeformation => Benchmark::CubeToSphere,
+        }
+    }
+}
+
+/// What one case cost and measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    /// The case that ran.
+    pub case: Case,
+    /// Fluid particles at the start.
+    pub particles: usize,
+    /// The spacing the resolution gave, m.
+    pub spacing: f32,
+    /// Simulated time reached, s.
+    pub simulated: f64,
+    /// Time steps taken.
+    pub steps: u64,
+    /// Wall-clock seconds spent stepping and measuring (not building the scene).
+    pub wall_seconds: f64,
+    /// The most heap the run held above what was held before it, bytes, where the caller can
+    /// tell (the `sphfluid` program and Python module count their allocations).
+    pub peak_memory_bytes: Option<u64>,
+    /// Each accuracy measure the benchmark gives.
+    pub metrics: BTreeMap<Metric, f64>,
+    /// Why the run stopped early or a measure is missing, if it did or is.
+    pub failure: Option<String>,
+}
+
+impl Outcome {
+    /// Wall-clock seconds per simulated second.
+    pub fn wall_per_simulated(&self) -> f64 {
+        self.wall_seconds / self.simulated.max(f64::MIN_POSITIVE)
+    }
+
+    /// Particle updates per wall-clock second.
+    pub fn particle_steps_per_second(&self) -> f64 {
+        self.particles as f64 * self.steps as f64 / self.wall_seconds.max(f64::MIN_POSITIVE)
+    }
+
+    /// Whether two outcomes agree in everything but what they cost: the same case, particles,
+    /// steps, simulated time and metrics, bit for bit.
+    pub fn same_result(&self, other: &Self) -> bool {
+        self.case == other.case
+            && self.particles == other.particles
+            && self.steps == other.steps
+            && self.simulated == other.simulated
+            && self.metrics == other.metrics
+            && self.failure == other.failure
+    }
+}
+
+/// What a benchmark's protocol returns: its metrics and, if it fell short, why.
+pub(crate) struct Measured {
+    metrics: BTreeMap<Metric, f64>,
+    failure: Option<String>,
+}
+
+impl Measured {
+    fn new() -> Self {
+        Self {
+            metrics: BTreeMap::new(),
+            failure: None,
+        }
+    }
+
+    fn set(&mut self, metric: Metric, value: f64) {
+        self.metrics.insert(metric, value);
+    }
+}
+
+/// Runs one case. A scene the case makes invalid is an error; a run that goes non-finite or a
+/// measure that cannot be taken is reported in [`Outcome::failure`] with what was measured.
+pub fn run_case(case: &Case) -> Result<Outcome, SphError> {
+    case.validate()?;
+    let mut sim = Simulation::new(case.scene())?;
+    let particles = sim.len();
+    let start = Instant::now();
+    let measured = match case.benchmark {
+        Benchmark::DamBreak => dam_break::run(&mut sim),
+        Benchmark::Hydrostatic => hydrostatic::run(&mut sim),
+        Benchmark::Droplet => droplet::oscillate(&mut sim),
+        Benchmark::CubeToSphere => droplet::relax(&mut sim),
+    };
+    let wall_seconds = start.elapsed().as_secs_f64();
+    Ok(Outcome {
+        case: *case,
+        particles,
+        spacing: sim.resolution().spacing,
+        simulated: sim.time(),
+        steps: sim.diagnostics().steps,
+        wall_seconds,
+        peak_memory_bytes: None,
+        metrics: measured.metrics,
+        failure: measured.failure,
+    })
+}
+
+/// How much of the study to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Extent {
+    /// Coarse resolutions and the knobs varied around two solvers: a few minutes on 2 cores.
+    Quick,
+    /// Three finer resolutions and every knob varied around every solver.
+    Full,
+}
+
+/// The cases of a study: for each benchmark every solver at three resolutions with the other
+/// knobs at their defaults, then, at the middle resolution, each knob moved away from its
+/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, the other boundary model).
+pub fn grid(extent: Extent) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for benchmark in Benchmark::ALL {
+        let levels = resolutions(benchmark, extent);
+        for &resolution in &levels {
+            for solver in Solver::ALL {
+                cases.push(Case::new(benchmark, resolution, solver));
+            }
+        }
+        let varied: &[Solver] = match extent {
+            Extent::Quick => &[Solver::Tait, Solver::DfsphLoose],
+            Extent::Full => &Solver::ALL,
+        };
+        for &solver in varied {
+            let base = Case::new(benchmark, levels[1], solver);
+            cases.extend(variations(base));
+        }
+    }
+    cases
+}
+
+fn variations(base: Case) -> Vec<Case> {
+    let mut out = Vec::new();
+    for cfl in [0.2, 0.8] {
+        out.push(Case { cfl, ..base });
+    }
+    for support_ratio in [1.8, 2.4] {
+        out.push(Case {
+            support_ratio,
+            ..base
+        });
+    }
+    if base.benchmark.has_walls() {
+        let boundary = match base.boundary {
+            BoundaryModel::Collide => BoundaryModel::Particles,
+            BoundaryModel::Particles => BoundaryModel::Collide,
+        };
+        out.push(Case { boundary, ..base });
+    }
+    out
+}
+
+fn resolutions(benchmark: Benchmark, extent: Extent) -> [u32; 3] {
+    match (benchmark, extent) {
+        (Benchmark::DamBreak, Extent::Quick) => [5, 7, 10],
+        (Benchmark::DamBreak, Extent::Full) => [8, 12, 18],
+        (Benchmark::Hydrostatic, Extent::Quick) => [6, 8, 11],
+        (Benchmark::Hydrostatic, Extent::Full) => [8, 12, 16],
+        (_, Extent::Quick) => [4, 5, 7],
+        (_, Extent::Full) => [5, 7, 10],
+    }
+}

@@ -1,0 +1,360 @@
+//! Stability at the extremes: a small tank of water at rest run with every knob over decades.
+//!
+//! A trial passes when the run stays finite, every particle stays inside the tank and the
+//! fluid gains no energy: kinetic plus potential energy never exceeds the start's plus the
+//! surface energy `σA` the starting block could release (compression only stores energy, so
+//! this is a bound). With a fixed step a trial may instead be refused, naming the limit.
+
+use super::droplet::THRESHOLD_TIMES_H;
+use crate::boundary::Collider;
+use crate::error::SphError;
+use crate::forces::{SurfaceTension, Viscosity};
+use crate::pressure::{Muller2003, PressureModel};
+use crate::scene::{Block, Fluid};
+use crate::timestep::{TimeStepLimit, tightest};
+use crate::{Scene, Simulation, Vec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+const SPACING: f32 = 0.02;
+/// The water block's side, m; the tank is as wide and twice as high.
+const SIDE: f32 = 0.12;
+const WATER_VISCOSITY: f32 = 1e-3;
+const WATER_TENSION: f32 = 0.0728;
+const G: f64 = 9.81;
+/// Energy above the bound, over `MgH/2`, that still counts as none. Symplectic Euler keeps a
+/// nearby "shadow" energy, not `KE + PE` itself, so at `λ = 1` without viscosity the measured
+/// energy wobbles up to 0.3 % above the start and back; a real instability grows past any
+/// bound within a few steps (the critical-CFL bisection sees gains of orders of magnitude).
+const ENERGY_SLACK: f64 = 1e-2;
+const CHECKS: usize = 10;
+
+/// One setting of the swept knobs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Knobs {
+    /// Müller's gas stiffness `k`, m²/s² (the speed of sound is `√k`).
+    pub stiffness: f32,
+    /// Viscosity as a multiple of water's 1 mPa·s (0: none).
+    pub viscosity: f32,
+    /// The CFL factor `λ`.
+    pub cfl: f32,
+    /// Surface tension as a multiple of water's 0.0728 N/m (0: none).
+    pub tension: f32,
+}
+
+/// How a trial is stepped.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stepping {
+    /// `advance` with adaptive substeps, for `duration` seconds.
+    Adaptive {
+        /// Simulated seconds.
+        duration: f64,
+    },
+    /// `step(dt)` until `duration` seconds or `max_steps` steps, whichever comes first.
+    Fixed {
+        /// The step, s.
+        dt: f32,
+        /// Simulated seconds.
+        duration: f64,
+        /// The most steps.
+        max_steps: u32,
+    },
+}
+
+/// How a trial ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "verdict")]
+pub enum Verdict {
+    /// It ran to the end, finite, inside, without gaining energy.
+    Stable {
+        /// The largest energy above the start's seen, over `MgH/2` (negative: it lost energy).
+        energy_gain: f64,
+        /// The largest particle speed seen, m/s.
+        max_speed: f32,
+    },
+    /// A fixed step was refused before it ran.
+    Refused {
+        /// The limit it broke.
+        limit: TimeStepLimit,
+        /// That limit's largest stable step, s.
+        stable_dt: f32,
+        /// Steps that ran before the refusal.
+        after_steps: u64,
+    },
+    /// It went non-finite, lost a particle or gained energy: what must never happen.
+    Failed {
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+/// One trial and its verdict.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Trial {
+    /// The knobs.
+    pub knobs: Knobs,
+    /// How it was stepped.
+    pub stepping: Stepping,
+    /// How it ended.
+    pub verdict: Verdict,
+}
+
+/// The tank: a 6³ block of water at rest in a tank as wide and twice as high, with Müller's gas
+/// and the knobs' viscosity, CFL and surface tension.
+pub fn tank(knobs: &Knobs) -> Scene {
+    let mut scene = Scene {
+        fluid: Fluid {
+            spacing: Some(SPACING),
+            ..Fluid::default()
+        },
+        pressure: PressureModel::Muller2003(Muller2003 {
+            stiffness: knobs.stiffness,
+            allow_negative: false,
+        }),
+        viscosity: (knobs.viscosity > 0.0).then_some(Viscosity {
+            mu: knobs.viscosity * WATER_VISCOSITY,
+        }),
+        surface_tension: (knobs.tension > 0.0).then_some(SurfaceTension {
+            sigma: knobs.tension * WATER_TENSION,
+            threshold: THRESHOLD_TIMES_H / (2.0 * SPACING),
+        }),
+        blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(SIDE))],
+        colliders: vec![Collider::tank(Vec3::ZERO, tank_max())],
+        ..Scene::default()
+    };
+    scene.time.cfl = knobs.cfl;
+    scene
+}
+
+fn tank_max() -> Vec3 {
+    Vec3::new(SIDE, 2.0 * SIDE, SIDE)
+}
+
+/// Total kinetic plus potential energy above the floor, J.
+fn energy(sim: &Simulation) -> f64 {
+    let m = f64::from(sim.resolution().mass);
+    let potential: f64 = sim.positions().iter().map(|p| m * G * f64::from(p.y)).sum();
+    potential + sim.diagnostics().kinetic_energy
+}
+
+/// Runs one trial.
+pub fn run_trial(knobs: Knobs, stepping: Stepping) -> Result<Trial, SphError> {
+    let scene = tank(&knobs);
+    let sigma = scene.surface_tension.map_or(0.0, |s| f64::from(s.sigma));
+    let mut sim = Simulation::new(scene)?;
+    let count = sim.len();
+    let m = f64::from(sim.resolution().mass) * count as f64;
+    let scale = 0.5 * m * G * f64::from(SIDE);
+    let bound = energy(&sim) + sigma * 6.0 * f64::from(SIDE * SIDE);
+    let (mut gain, mut max_speed) = (f64::NEG_INFINITY, 0.0f32);
+    let verdict = 'run: {
+        for check in 1..=CHECKS {
+            let ran = match stepping {
+                Stepping::Adaptive { duration } => sim
+                    .advance_to(duration * check as f64 / CHECKS as f64)
+                    .map(|_| ()),
+                Stepping::Fixed {
+                    dt,
+                    duration,
+                    max_steps,
+                } => fixed_steps(&mut sim, dt, duration, max_steps, check),
+            };
+            match ran {
+                Ok(()) => {}
+                Err(SphError::UnstableTimeStep {
+                    limit, stable_dt, ..
+                }) => {
+                    break 'run Verdict::Refused {
+                        limit,
+                        stable_dt,
+                        after_steps: sim.diagnostics().steps,
+                    };
+                }
+                Err(e) => {
+                    break 'run Verdict::Failed {
+                        reason: e.to_string(),
+                    };
+                }
+            }
+            let inside = sim
+                .positions()
+                .iter()
+                .all(|p| p.cmpge(Vec3::ZERO).all() && p.cmple(tank_max()).all());
+            if !inside || sim.len() != count {
+                break 'run Verdict::Failed {
+                    reason: format!("a particle left the tank by t = {} s", sim.time()),
+                };
+            }
+            gain = gain.max((energy(&sim) - bound) / scale);
+            max_speed = max_speed.max(sim.diagnostics().max_speed);
+            if gain > ENERGY_SLACK {
+                break 'run Verdict::Failed {
+                    reason: format!("gained {gain:.3e} MgH/2 of energy by t = {} s", sim.time()),
+                };
+            }
+        }
+        Verdict::Stable {
+            energy_gain: gain,
+            max_speed,
+        }
+    };
+    Ok(Trial {
+        knobs,
+        stepping,
+        verdict,
+    })
+}
+
+/// Runs many trials at once, each on one thread (a 216-particle tank is too small to share):
+/// the verdicts are the same as one by one.
+pub fn run_trials(plan: &[(Knobs, Stepping)]) -> Result<Vec<Trial>, SphError> {
+    plan.par_iter()
+        .map(|&(knobs, stepping)| single_threaded(|| run_trial(knobs, stepping)))
+        .collect()
+}
+
+/// [`critical_cfl`] for several stiffnesses at once, each on one thread.
+pub fn critical_cfls(stiffnesses: &[f32]) -> Result<Vec<CriticalCfl>, SphError> {
+    stiffnesses
+        .par_iter()
+        .map(|&k| single_threaded(|| critical_cfl(k)))
+        .collect()
+}
+
+fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    }
+}
+
+/// The `check`-th tenth of a fixed-step run.
+fn fixed_steps(
+    sim: &mut Simulation,
+    dt: f32,
+    duration: f64,
+    max_steps: u32,
+    check: usize,
+) -> Result<(), SphError> {
+    let total = ((duration / f64::from(dt)).ceil() as u64).min(u64::from(max_steps));
+    let until = total * check as u64 / CHECKS as u64;
+    while sim.diagnostics().steps < until {
+        sim.step(dt)?;
+    }
+    Ok(())
+}
+
+/// The decades swept with adaptive steps, every combination: stiffness 1 to 10⁶ m²/s²,
+/// viscosity 0 to 10³ × water, CFL 0.1 to 1 and surface tension 0 to 100 × water.
+pub fn adaptive_grid() -> Vec<Knobs> {
+    let mut grid = Vec::new();
+    for stiffness in [1.0, 1e2, 1e4, 1e6] {
+        for viscosity in [0.0, 1.0, 1e3] {
+            for cfl in [0.1, 0.4, 1.0] {
+                for tension in [0.0, 1.0, 100.0] {
+                    grid.push(Knobs {
+                        stiffness,
+                        viscosity,
+                        cfl,
+                        tension,
+                    });
+                }
+            }
+        }
+    }
+    grid
+}
+
+/// Fixed steps of 10⁻⁶ to 10⁻¹ s for each stiffness decade (water's viscosity, no tension).
+pub fn fixed_grid() -> Vec<(Knobs, f32)> {
+    let mut grid = Vec::new();
+    for stiffness in [1.0, 1e2, 1e4, 1e6] {
+        for dt in [1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1] {
+            let knobs = Knobs {
+                stiffness,
+                viscosity: 1.0,
+                cfl: 0.4,
+                tension: 0.0,
+            };
+            grid.push((knobs, dt));
+        }
+    }
+    grid
+}
+
+/// The largest stable fixed step against the acoustic prediction, at one stiffness.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CriticalCfl {
+    /// Müller's stiffness, m²/s².
+    pub stiffness: f32,
+    /// The largest `λ = dt·c/h` found stable (bisection to 2 %), `c = √k` the speed of sound.
+    pub measured: f32,
+    /// The CFL condition's `λ = 1`.
+    pub predicted: f32,
+    /// The largest `λ` a fixed step is accepted at by default: `cfl × fixed_dt_tolerance`.
+    pub accepted: f32,
+}
+
+/// Bisects the fixed step `dt = λ h/c` between stable and unstable over 0.1 s of the tank with
+/// water's viscosity, refusals switched off as far as they go (tolerance 100).
+pub fn critical_cfl(stiffness: f32) -> Result<CriticalCfl, SphError> {
+    let knobs = Knobs {
+        stiffness,
+        viscosity: 1.0,
+        cfl: 1.0,
+        tension: 0.0,
+    };
+    let probe = Simulation::new(tank(&knobs))?;
+    let h = probe.resolution().support_radius;
+    let c = stiffness.sqrt();
+    let defaults = crate::timestep::TimeStepping::default();
+    let stable = |lambda: f32| -> Result<bool, SphError> {
+        let mut scene = tank(&knobs);
+        scene.time.fixed_dt_tolerance = 100.0;
+        let mut sim = Simulation::new(scene)?;
+        let dt = lambda * h / c;
+        let limit = tightest(&sim.time_step_limits()).1;
+        if dt > 100.0 * limit {
+            return Ok(false);
+        }
+        let steps = (0.1 / f64::from(dt)).ceil() as u64;
+        let m = f64::from(sim.resolution().mass) * sim.len() as f64;
+        let bound = energy(&sim) + ENERGY_SLACK * 0.5 * m * G * f64::from(SIDE);
+        for _ in 0..steps {
+            match sim.step(dt) {
+                Ok(_) => {}
+                Err(SphError::NonFinite { .. } | SphError::UnstableTimeStep { .. }) => {
+                    return Ok(false);
+                }
+                Err(e) => return Err(e),
+            }
+            let inside = sim
+                .positions()
+                .iter()
+                .all(|p| p.cmpge(Vec3::ZERO).all() && p.cmple(tank_max()).all());
+            if !inside || energy(&sim) > bound {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    };
+    let (mut lo, mut hi) = (0.05f32, 20.0f32);
+    if !stable(lo)? {
+        hi = lo;
+    }
+    while hi / lo > 1.02 {
+        let mid = (lo * hi).sqrt();
+        if stable(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(CriticalCfl {
+        stiffness,
+        measured: lo,
+        predicted: 1.0,
+        accepted: defaults.cfl * defaults.fixed_dt_tolerance,
+    })
+}

@@ -1,0 +1,72 @@
+//! Stability at the extremes: the tank of `study::stability` over decades of every knob.
+
+use sph_core::study::stability::{
+    Stepping, Trial, Verdict, adaptive_grid, critical_cfls, fixed_grid, run_trials,
+};
+
+fn describe(t: &Trial) -> String {
+    format!("{:?} {:?}: {:?}", t.knobs, t.stepping, t.verdict)
+}
+
+/// Every combination of stiffness 1–10⁶ m²/s², viscosity 0–10³ × water, CFL 0.1–1 and surface
+/// tension 0–100 × water, with adaptive steps, stays finite, in the tank and gains no energy.
+#[test]
+fn adaptive_steps_are_stable_over_every_decade() {
+    let plan: Vec<_> = adaptive_grid()
+        .into_iter()
+        .map(|k| (k, Stepping::Adaptive { duration: 0.2 }))
+        .collect();
+    let failed: Vec<String> = run_trials(&plan)
+        .unwrap()
+        .iter()
+        .filter(|t| !matches!(t.verdict, Verdict::Stable { .. }))
+        .map(describe)
+        .collect();
+    assert!(
+        failed.is_empty(),
+        "{} unstable:\n{}",
+        failed.len(),
+        failed.join("\n")
+    );
+}
+
+/// A fixed step from 10⁻⁶ to 10⁻¹ s either runs stably or is refused naming its limit, for
+/// every stiffness decade; the long steps are refused and the short ones run.
+#[test]
+fn fixed_steps_run_stably_or_are_refused() {
+    let plan: Vec<_> = fixed_grid()
+        .into_iter()
+        .map(|(k, dt)| {
+            let stepping = Stepping::Fixed {
+                dt,
+                duration: 0.05,
+                max_steps: 200,
+            };
+            (k, stepping)
+        })
+        .collect();
+    let mut failed = Vec::new();
+    for trial in run_trials(&plan).unwrap() {
+        println!("{}", describe(&trial));
+        let Stepping::Fixed { dt, .. } = trial.stepping else {
+            unreachable!("a fixed plan")
+        };
+        match (&trial.verdict, dt) {
+            (Verdict::Failed { .. }, _) => failed.push(describe(&trial)),
+            (Verdict::Refused { .. }, dt) if dt <= 1e-5 => failed.push(describe(&trial)),
+            (Verdict::Stable { .. }, dt) if dt >= 1e-1 => failed.push(describe(&trial)),
+            _ => {}
+        }
+    }
+    assert!(failed.is_empty(), "{}", failed.join("\n"));
+}
+
+/// Every fixed step the simulation accepts by default (λ up to cfl × tolerance = 0.8) is
+/// stable: the measured critical λ lies above it.
+#[test]
+fn the_critical_cfl_lies_above_what_fixed_steps_are_allowed() {
+    for c in critical_cfls(&[1e2, 1e4, 1e6]).unwrap() {
+        println!("{c:?}");
+        assert!(c.measured > c.accepted, "{c:?}");
+    }
+}
