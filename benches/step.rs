@@ -22,10 +22,7 @@ fn scene(particles: usize, surface_tension: bool) -> Scene {
     scene.blocks[0].jitter = 0.05;
     scene.blocks[0].seed = 2003;
     if surface_tension {
-        scene.surface_tension = Some(SurfaceTension {
-            sigma: 0.0728,
-            threshold: 7.065,
-        });
+        scene.surface_tension = Some(SurfaceTension::muller2003(0.0728, 7.065));
     }
     scene
 }
@@ -75,10 +72,7 @@ fn phases(c: &mut Criterion) {
             ("forces", None),
             (
                 "forces_surface_tension",
-                Some(SurfaceTension {
-                    sigma: 0.0728,
-                    threshold: 7.065,
-                }),
+                Some(SurfaceTension::muller2003(0.0728, 7.065)),
             ),
         ] {
             let input = ForceInputs {
@@ -93,6 +87,8 @@ fn phases(c: &mut Criterion) {
                 mass: r.mass,
                 mu: sim.scene().viscosity.map_or(0.0, |v| v.mu),
                 surface_tension: tension,
+                normals: &[],
+                rest_density: sim.resolution().rest_density,
                 gravity: sim.scene().gravity,
                 interaction: None,
             };

@@ -24,10 +24,7 @@ fn full_scene(pressure: PressureModel) -> Scene {
         },
         pressure,
         viscosity: Some(Viscosity { mu: 0.01 }),
-        surface_tension: Some(SurfaceTension {
-            sigma: 0.07,
-            threshold: 7.0,
-        }),
+        surface_tension: Some(SurfaceTension::muller2003(0.07, 7.0)),
         interaction: Some(Interaction {
             position: Vec3::new(0.1, 0.1, 0.1),
             radius: 0.1,

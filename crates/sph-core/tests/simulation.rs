@@ -109,10 +109,7 @@ fn lattice_interior_has_rest_density() {
 fn coincident_particles_stay_finite() {
     for gradient in [PressureForce::Monaghan1992, PressureForce::Muller2003] {
         let mut scene = free_scene(gradient);
-        scene.surface_tension = Some(SurfaceTension {
-            sigma: 0.07,
-            threshold: 1.0,
-        });
+        scene.surface_tension = Some(SurfaceTension::muller2003(0.07, 1.0));
         let mut sim = Simulation::new(scene).unwrap();
         let same = vec![Vec3::splat(0.3); 8];
         let mut near = same.clone();
@@ -141,10 +138,7 @@ fn coincident_particles_stay_finite() {
 
 fn dam_scene() -> Scene {
     let mut scene = sph_core::presets::dam_break(3000);
-    scene.surface_tension = Some(SurfaceTension {
-        sigma: 0.0728,
-        threshold: 7.065,
-    });
+    scene.surface_tension = Some(SurfaceTension::muller2003(0.0728, 7.065));
     scene.blocks[0].jitter = 0.1;
     scene
 }

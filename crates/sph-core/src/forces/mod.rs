@@ -9,6 +9,6 @@ mod viscosity;
 pub use interaction::{Interaction, Sweep};
 pub(crate) use pressure::{pressure_acceleration, pressure_force};
 pub(crate) use surface_tension::ColourField;
-pub use surface_tension::SurfaceTension;
+pub use surface_tension::{SurfaceTension, SurfaceTensionModel};
 pub use viscosity::Viscosity;
 pub(crate) use viscosity::viscosity_force;

@@ -1,6 +1,7 @@
 //! Smoothing kernels: small structs that precompute their normalisation for one support radius.
 
 mod choice;
+mod cohesion;
 mod cubic_spline;
 mod poly6;
 mod spiky;
@@ -8,6 +9,7 @@ mod viscosity;
 mod wendland;
 
 pub use choice::{DensityKernel, SmoothingKernel};
+pub use cohesion::Cohesion;
 pub use cubic_spline::CubicSpline;
 pub use poly6::Poly6;
 pub use spiky::Spiky;

@@ -27,10 +27,7 @@ pub fn muller2003_water() -> Scene {
         }),
         pressure_force: PressureForce::Muller2003,
         viscosity: Some(Viscosity { mu: 3.5 }),
-        surface_tension: Some(SurfaceTension {
-            sigma: 0.0728,
-            threshold: 7.065,
-        }),
+        surface_tension: Some(SurfaceTension::muller2003(0.0728, 7.065)),
         ..Scene::default()
     }
 }

@@ -16,7 +16,7 @@ pub use diagnostics::Diagnostics;
 use crate::boundary::{Boundary, BoundaryModel, BoundarySamples};
 use crate::error::{Result, SphError};
 use crate::forces::Interaction;
-use crate::kernel::{DensityKernel, Poly6, SmoothingKernel, Spiky, ViscosityKernel};
+use crate::kernel::{Cohesion, DensityKernel, Poly6, SmoothingKernel, Spiky, ViscosityKernel};
 use crate::math::{Pose, Vec3};
 use crate::scene::validate::Problems;
 use crate::scene::{Resolution, Scene};
@@ -37,6 +37,8 @@ pub struct Kernels {
     pub spiky: Spiky,
     /// Viscosity Laplacian.
     pub viscosity: ViscosityKernel,
+    /// Akinci's cohesion spline.
+    pub cohesion: Cohesion,
 }
 
 /// A running fluid simulation.
@@ -72,6 +74,7 @@ impl Kernels {
             poly6: Poly6::new(h),
             spiky: Spiky::new(h),
             viscosity: ViscosityKernel::new(h),
+            cohesion: Cohesion::new(h),
         }
     }
 }

@@ -6,9 +6,10 @@ use super::Kernels;
 pub use super::boundary_particles::BoundaryView;
 use crate::boundary::Boundary;
 use crate::forces::{
-    ColourField, Interaction, SurfaceTension, pressure_acceleration, pressure_force,
-    viscosity_force,
+    ColourField, Interaction, SurfaceTension, SurfaceTensionModel, pressure_acceleration,
+    pressure_force, viscosity_force,
 };
+use crate::kernel::Kernel;
 use crate::math::{Pose, Vec3};
 use crate::neighbour::NeighbourLists;
 use crate::pressure::{PressureForce, PressureModel};
@@ -73,11 +74,45 @@ pub struct ForceInputs<'a> {
     pub mu: f32,
     /// Surface tension, if on.
     pub surface_tension: Option<SurfaceTension>,
+    /// Akinci's normals `h Σ m/ρ_j ∇W_poly6` ([`surface_normals`]); read only with that model.
+    pub normals: &'a [Vec3],
+    /// Rest density `ρ₀`, kg/m³.
+    pub rest_density: f32,
     /// Gravity, m/s².
     pub gravity: Vec3,
     /// Interaction field, if on.
     pub interaction: Option<Interaction>,
 }
+
+/// Akinci's surface normals `n_i = h Σ_j m/ρ_j ∇W_poly6(x_i − x_j)`, dimensionless: about
+/// unit length at a free surface, zero in the bulk.
+pub fn surface_normals(
+    lists: &NeighbourLists,
+    x: &[Vec3],
+    rho: &[f32],
+    k: &Kernels,
+    mass: f32,
+    out: &mut [Vec3],
+) {
+    let h = k.poly6.support();
+    out.par_iter_mut().enumerate().for_each(|(i, n)| {
+        let xi = x[i];
+        let sum: Vec3 = lists
+            .of(i)
+            .iter()
+            .map(|&j| {
+                let r = xi - x[j as usize];
+                k.poly6.gradient_r2(r, r.length_squared()) * (mass / rho[j as usize])
+            })
+            .sum();
+        *n = sum * h;
+    });
+}
+
+/// Which surface-tension term the acceleration pass compiles in.
+const NO_TENSION: u8 = 0;
+const COLOUR_FIELD: u8 = 1;
+const COHESION: u8 = 2;
 
 /// Which pressure term the acceleration pass compiles in.
 const NO_PRESSURE: u8 = 0;
@@ -96,24 +131,33 @@ pub fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
 }
 
 fn accelerations_for<const PRESSURE: u8>(input: &ForceInputs, out: &mut [Vec3]) {
-    match (input.mu > 0.0, input.surface_tension.is_some()) {
-        (false, false) => accelerations_with::<PRESSURE, false, false>(input, out),
-        (true, false) => accelerations_with::<PRESSURE, true, false>(input, out),
-        (false, true) => accelerations_with::<PRESSURE, false, true>(input, out),
-        (true, true) => accelerations_with::<PRESSURE, true, true>(input, out),
+    let tension = match input.surface_tension.map(|s| s.model) {
+        None => NO_TENSION,
+        Some(SurfaceTensionModel::Muller2003) => COLOUR_FIELD,
+        Some(SurfaceTensionModel::Akinci2013) => COHESION,
+    };
+    match (input.mu > 0.0, tension) {
+        (false, NO_TENSION) => accelerations_with::<PRESSURE, false, NO_TENSION>(input, out),
+        (true, NO_TENSION) => accelerations_with::<PRESSURE, true, NO_TENSION>(input, out),
+        (false, COLOUR_FIELD) => accelerations_with::<PRESSURE, false, COLOUR_FIELD>(input, out),
+        (true, COLOUR_FIELD) => accelerations_with::<PRESSURE, true, COLOUR_FIELD>(input, out),
+        (false, _) => accelerations_with::<PRESSURE, false, COHESION>(input, out),
+        (true, _) => accelerations_with::<PRESSURE, true, COHESION>(input, out),
     }
 }
 
-fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: bool>(
+fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: u8>(
     c: &ForceInputs,
     out: &mut [Vec3],
 ) {
     let k = &c.kernels;
     let mu_mass = c.mu * c.mass;
-    let tension = c.surface_tension.unwrap_or(SurfaceTension {
-        sigma: 0.0,
-        threshold: 0.0,
-    });
+    let tension = c
+        .surface_tension
+        .unwrap_or(SurfaceTension::muller2003(0.0, 0.0));
+    // Akinci's forces are in newtons; divided by the mass they are accelerations.
+    let gamma = k.cohesion.gamma(tension.sigma, c.rest_density);
+    let gamma_m = gamma * c.mass;
     out.par_iter_mut().enumerate().for_each(|(i, a)| {
         let (xi, vi, pi, rho_i) = (
             c.positions[i],
@@ -125,7 +169,8 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
         let mut pressure_acc = Vec3::ZERO;
         let p_over_rho2 = pi / (rho_i * rho_i);
         let mut colour = ColourField::default();
-        if SURFACE {
+        let mut cohesion_acc = Vec3::ZERO;
+        if SURFACE == COLOUR_FIELD {
             colour.add(c.mass / rho_i, Vec3::ZERO, k.poly6.laplacian_r2(0.0));
         }
         for &j in c.lists.of(i) {
@@ -151,12 +196,21 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
                     k.viscosity.laplacian_at(d),
                 );
             }
-            if SURFACE {
+            if SURFACE == COLOUR_FIELD {
                 colour.add(
                     c.mass / rho_j,
                     k.poly6.gradient_r2(r, r2),
                     k.poly6.laplacian_r2(r2),
                 );
+            } else if SURFACE == COHESION {
+                let correction = 2.0 * c.rest_density / (rho_i + rho_j);
+                let cohesion = if d > 0.0 {
+                    r * (-gamma_m * k.cohesion.value(d) / d)
+                } else {
+                    Vec3::ZERO
+                };
+                let curvature = (c.normals[i] - c.normals[j]) * -gamma;
+                cohesion_acc += (cohesion + curvature) * correction;
             }
         }
         if PRESSURE != NO_PRESSURE
@@ -164,11 +218,11 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
         {
             pressure_acc += boundary_pressure_acceleration(b, &k.density, i, xi, p_over_rho2);
         }
-        if SURFACE {
+        if SURFACE == COLOUR_FIELD {
             force += colour.force(&tension);
         }
         let external = c.interaction.map_or(Vec3::ZERO, |f| f.acceleration(xi));
-        *a = force / rho_i + pressure_acc + c.gravity + external;
+        *a = force / rho_i + pressure_acc + cohesion_acc + c.gravity + external;
     });
 }
 

@@ -6,6 +6,8 @@ use super::dfsph::{self, SolveReport, SolverInputs, StepLength};
 use super::passes::{self, ForceInputs};
 use super::workspace::permute;
 use crate::error::{Result, SphError};
+use crate::forces::{SurfaceTension, SurfaceTensionModel};
+use crate::math::Vec3;
 use crate::timestep::{TimeStepLimit, tightest};
 
 /// The share of a particle's radius the projection keeps it off a wall when boundary particles
@@ -154,6 +156,21 @@ impl Simulation {
                 Some(self.scene.pressure_force)
             }
         };
+        if let Some(SurfaceTension {
+            model: SurfaceTensionModel::Akinci2013,
+            ..
+        }) = self.scene.surface_tension
+        {
+            ws.normals.resize(ws.positions.len(), Vec3::ZERO);
+            passes::surface_normals(
+                &ws.lists,
+                &ws.positions,
+                &ws.densities,
+                &self.kernels,
+                r.mass,
+                &mut ws.normals,
+            );
+        }
         let input = ForceInputs {
             lists: &ws.lists,
             positions: &ws.positions,
@@ -166,6 +183,8 @@ impl Simulation {
             mass: r.mass,
             mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
             surface_tension: self.scene.surface_tension,
+            normals: &ws.normals,
+            rest_density: r.rest_density,
             gravity: self.scene.gravity,
             interaction: self.scene.interaction.map(|i| i.at(self.time)),
         };

@@ -17,6 +17,8 @@ pub(crate) struct Workspace {
     pub densities: Vec<f32>,
     pub pressures: Vec<f32>,
     pub accelerations: Vec<Vec3>,
+    /// Akinci's surface normals, when that surface tension is on.
+    pub normals: Vec<Vec3>,
     /// The integrated state, swapped in when the step succeeds.
     pub next_positions: Vec<Vec3>,
     pub next_velocities: Vec<Vec3>,
