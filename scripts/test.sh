@@ -24,6 +24,16 @@ if ! ls /usr/share/vulkan/icd.d/lvp_icd.*.json >/dev/null 2>&1 && command -v apt
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq mesa-vulkan-drivers libvulkan1 >/dev/null
 fi
 
+# The study's plots draw their text with DejaVu Sans (any TrueType font via SPHFLUID_FONT).
+if [ -z "${SPHFLUID_FONT:-}" ] && ! ls /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf >/dev/null 2>&1 \
+    && command -v apt-get >/dev/null; then
+    echo "== installing the DejaVu fonts (the study's plots)"
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq fonts-dejavu-core >/dev/null
+fi
+
 # Mesa's GL driver complains on every adapter probe when no runtime directory is set.
 if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
     XDG_RUNTIME_DIR="$(mktemp -d)"
@@ -42,7 +52,7 @@ echo "== benches compile"
 cargo bench --workspace --no-run
 
 echo "== python module"
-python3 -m pip install -q --disable-pip-version-check numpy pytest mypy
+python3 -m pip install -q --disable-pip-version-check numpy pytest mypy "dask[distributed]"
 python3 -m pip install -q --disable-pip-version-check --force-reinstall ./crates/sph-py
 python3 -m pytest -q crates/sph-py/tests
 echo "== python stubs"

@@ -5,12 +5,17 @@ mod export;
 mod progress;
 mod run;
 mod scenes;
+mod study;
 
 use clap::{Parser, Subcommand};
 use run::{RenderMode, Settings};
 use sph_core::Scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Counts heap allocations, so that `study` can report each run's peak memory.
+#[global_allocator]
+static ALLOCATOR: peak_alloc::PeakAlloc = peak_alloc::PeakAlloc;
 
 /// Particle-based fluid simulation (Müller, Charypar & Gross 2003): scenes in, pictures and
 /// data out.
@@ -26,6 +31,9 @@ enum Command {
     /// Simulate a scene (a TOML/JSON file or a built-in name) and write PNG frames, an
     /// animated GIF, particle files, checkpoints and summary.json.
     Run(Settings),
+    /// Run the speed-accuracy study: validation scenes over a grid of settings, written as
+    /// study.csv, study.json, study.md and Pareto plots.
+    Study(study::Settings),
     /// List the built-in scenes.
     Scenes,
     /// Load and validate a scene file, printing every problem with its place.
@@ -63,6 +71,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("wrote {}", settings.out.join("run.gif").display());
             }
             println!("wrote {}", summary.display());
+        }
+        Command::Study(settings) => {
+            let report = study::run(&settings)?;
+            println!("wrote {}", report.display());
         }
         Command::Scenes => {
             for b in &scenes::BUILTIN {

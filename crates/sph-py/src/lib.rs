@@ -6,8 +6,13 @@ mod errors;
 mod render;
 mod scene;
 mod simulation;
+mod study;
 
 use pyo3::prelude::*;
+
+/// Counts this module's heap allocations, so that a study run can report its peak memory.
+#[global_allocator]
+static ALLOCATOR: peak_alloc::PeakAlloc = peak_alloc::PeakAlloc;
 
 /// The compiled part of the `sphfluid` package.
 #[pymodule]
@@ -18,5 +23,7 @@ fn _sphfluid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<render::PyRenderer>()?;
     m.add_function(wrap_pyfunction!(render::surface, m)?)?;
     m.add_function(wrap_pyfunction!(render::save_png, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_cases, m)?)?;
+    m.add_function(wrap_pyfunction!(study::run_study_case, m)?)?;
     Ok(())
 }

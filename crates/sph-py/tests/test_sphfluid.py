@@ -126,6 +126,12 @@ BAD_ARRAYS = [
     (lambda n: np.full((n, 3), np.nan, np.float32), sphfluid.ArgumentError, "finite"),
     (lambda n: [[1, 2], [3]], sphfluid.ArrayTypeError, "cannot be read as an array"),
     (lambda n: "positions", sphfluid.ArrayTypeError, "could not convert string"),
+    (lambda n: np.zeros((n, 3), np.complex64), sphfluid.ArrayTypeError, "dtype complex64"),
+    (lambda n: np.zeros((n, 3), np.bool_), sphfluid.ArrayTypeError, "dtype bool"),
+    (lambda n: np.zeros((n, 3), np.float16), sphfluid.ArrayTypeError, "dtype float16"),
+    (lambda n: np.zeros((n, 3), object), sphfluid.ArrayTypeError, "dtype object"),
+    (lambda n: np.zeros((n, 3, 1), np.float32), sphfluid.ArgumentError, "shape"),
+    (lambda n: np.float32(1.0), sphfluid.ArgumentError, "shape"),
 ]
 
 
@@ -410,3 +416,75 @@ def test_collide_boundaries_feel_no_force(sim):
     sim.advance(0.01)
     assert not sim.collider_forces.any()
     assert sim.boundary_particle_count == 0
+
+
+def _cheap_cases():
+    """One coarse case per benchmark, with a different solver each."""
+    cases = sphfluid.study_cases(quick=True)
+    picks = [("dam_break", "muller_soft"), ("hydrostatic", "dfsph_loose"), ("droplet", "tait")]
+    picks.append(("cube_to_sphere", "muller_stiff"))
+    chosen = []
+    for benchmark, solver in picks:
+        mine = [c for c in cases if c["benchmark"] == benchmark and c["solver"] == solver]
+        chosen.append(min(mine, key=lambda c: c["resolution"]))
+    return chosen
+
+
+def test_the_study_in_a_process_pool_gives_the_serial_results(tmp_path):
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    cases = _cheap_cases()
+    serial = sphfluid.study(cases, out=tmp_path)
+    # A forked child would inherit a thread pool without its threads: spawn fresh workers.
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        pooled = sphfluid.study(cases, executor=pool)
+    assert len(serial) == len(pooled) == len(cases)
+    for s, p, c in zip(serial, pooled, cases):
+        assert s["case"] == c
+        assert _same(s, p)
+        assert s["metrics"], s
+        assert s["peak_memory_bytes"] > 0 and s["wall_per_simulated"] > 0
+    rows = (tmp_path / "study.csv").read_text().splitlines()
+    assert len(rows) == len(cases) + 1 and "front_rms" in rows[0]
+
+
+def _same(a, b):
+    from sphfluid.study import same_result
+
+    return same_result(a, b)
+
+
+def test_the_study_on_a_local_dask_cluster_gives_the_serial_results():
+    distributed = pytest.importorskip("distributed")
+    cases = _cheap_cases()[:2]
+    serial = sphfluid.study(cases)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        remote = sphfluid.study(cases, executor=client.get_executor())
+    assert all(_same(s, r) for s, r in zip(serial, remote))
+
+
+@pytest.mark.parametrize(
+    "case, error, words",
+    [
+        ({"benchmark": "nope"}, sphfluid.ConfigError, "unknown variant"),
+        ("dam_break", TypeError, "mapping"),
+        (None, TypeError, "mapping"),
+    ],
+)
+def test_bad_study_cases_are_refused(case, error, words):
+    with pytest.raises(error, match=words):
+        sphfluid.run_case(case)
+    with pytest.raises((error, TypeError)):
+        sphfluid.study([case])
+
+
+def test_study_knobs_out_of_range_name_the_knob():
+    case = dict(sphfluid.study_cases()[0], resolution=1, cfl=float("inf"))
+    with pytest.raises(sphfluid.ConfigError, match="cfl"):
+        sphfluid.run_case(case)
+    case = dict(sphfluid.study_cases()[0], resolution=1)
+    with pytest.raises(sphfluid.ConfigError, match="case.resolution"):
+        sphfluid.run_case(case)

@@ -1,8 +1,9 @@
 //! Drops without gravity: the n = 2 oscillation against Rayleigh, and a cube relaxing to a
 //! sphere.
 //!
-//! The oscillating drop starts as a lattice sphere with the n = 2 potential flow
-//! `v = A(−x, −y, 2z)`, `A = εω_R/2` (a 10 % surface displacement). Its deformation
+//! The oscillating drop starts as a lattice sphere left to settle for one Rayleigh period; its
+//! velocities are then replaced by the n = 2 potential flow `v = A(−x, −y, 2z)`,
+//! `A = εω_R/2` (a 10 % surface displacement). Its deformation
 //! `D = ⟨z² − (x² + y²)/2⟩` about the centre of mass is sampled forty times a period; the
 //! frequency is π over the mean interval between its extrema (which a damped oscillation
 //! keeps, whatever its decay and offset). Rayleigh's `ω_R² = 8σ/(ρ₀R³)` uses the radius of the simulated volume `N d³`.
@@ -39,10 +40,10 @@ fn drop_scene(resolution: u32, block: Block) -> Scene {
             ..Fluid::default()
         },
         viscosity: Some(Viscosity { mu: 0.005 }),
-        surface_tension: Some(SurfaceTension {
-            sigma: SIGMA,
-            threshold: THRESHOLD_TIMES_H / (2.0 * d),
-        }),
+        surface_tension: Some(SurfaceTension::muller2003(
+            SIGMA,
+            THRESHOLD_TIMES_H / (2.0 * d),
+        )),
         gravity: Vec3::ZERO,
         blocks: vec![block],
         ..Scene::default()
@@ -77,6 +78,13 @@ fn centre(sim: &Simulation) -> Vec3 {
 pub(super) fn oscillate(sim: &mut Simulation) -> Measured {
     let mut out = Measured::new();
     let omega = rayleigh(sim);
+    let period = std::f64::consts::TAU / omega;
+    // The lattice's corners and steps settle under tension first; the mode then starts from
+    // the settled drop, with the settling's jitter replaced by the mode's flow.
+    if let Err(e) = sim.advance(period) {
+        out.failure = Some(e.to_string());
+        return out;
+    }
     let a = 0.5 * AMPLITUDE * omega as f32;
     let c = centre(sim);
     let v: Vec<Vec3> = sim
@@ -91,7 +99,6 @@ pub(super) fn oscillate(sim: &mut Simulation) -> Measured {
         out.failure = Some(e.to_string());
         return out;
     }
-    let period = std::f64::consts::TAU / omega;
     let samples = match sample(sim, 2.5 * period, 100, deformation) {
         Ok(s) => s,
         Err(e) => {
@@ -101,7 +108,13 @@ pub(super) fn oscillate(sim: &mut Simulation) -> Measured {
     };
     match frequency(&samples, EXTREMUM_WINDOW) {
         Some(w) => out.set(Metric::Frequency, (w / omega - 1.0).abs()),
-        None => out.failure = Some("the drop did not oscillate: fewer than two extrema of its deformation in 2.5 Rayleigh periods".into()),
+        None => {
+            out.failure = Some(
+                "the drop did not oscillate: fewer than two extrema of its deformation in 2.5 \
+                 Rayleigh periods"
+                    .into(),
+            )
+        }
     }
     out
 }

@@ -15,6 +15,7 @@ pub mod stability;
 
 use crate::boundary::BoundaryModel;
 use crate::error::SphError;
+use crate::forces::SurfaceTensionModel;
 use crate::pressure::{Dfsph, Muller2003, PressureModel, Tait};
 use crate::scene::validate::Problems;
 use crate::{Scene, Simulation};
@@ -158,6 +159,8 @@ pub struct Case {
     pub support_ratio: f32,
     /// How the fluid feels the walls (ignored by the drops, which have none).
     pub boundary: BoundaryModel,
+    /// The surface tension model of the drops (ignored by the others, which have none).
+    pub surface_tension: SurfaceTensionModel,
 }
 
 impl Case {
@@ -170,6 +173,7 @@ impl Case {
             cfl: 0.4,
             support_ratio: 2.0,
             boundary: solver.default_boundary(),
+            surface_tension: SurfaceTensionModel::Akinci2013,
         }
     }
 
@@ -190,11 +194,16 @@ impl Case {
         p.into_result()
     }
 
-    /// A short label naming every knob, e.g. `dam_break/12/tait/cfl0.4/h2/collide`.
+    /// A short label naming every knob that applies, e.g. `dam_break/12/tait/cfl0.4/h2/collide`
+    /// or `droplet/7/tait/cfl0.4/h2/akinci2013`.
     pub fn label(&self) -> String {
-        let boundary = match self.boundary {
-            BoundaryModel::Collide => "collide",
-            BoundaryModel::Particles => "particles",
+        let boundary = match (self.benchmark.has_walls(), self.boundary) {
+            (true, BoundaryModel::Collide) => "collide",
+            (true, BoundaryModel::Particles) => "particles",
+            (false, _) => match self.surface_tension {
+                SurfaceTensionModel::Muller2003 => "muller2003",
+                SurfaceTensionModel::Akinci2013 => "akinci2013",
+            },
         };
         format!(
             "{}/{}/{}/cfl{}/h{}/{}",
@@ -203,11 +212,7 @@ impl Case {
             self.solver.name(),
             self.cfl,
             self.support_ratio,
-            if self.benchmark.has_walls() {
-                boundary
-            } else {
-                "free"
-            }
+            boundary
         )
     }
 
@@ -228,6 +233,9 @@ impl Case {
         scene.fluid.support_ratio = self.support_ratio;
         scene.time.cfl = self.cfl;
         scene.boundary = self.boundary;
+        if let Some(tension) = &mut scene.surface_tension {
+            tension.model = self.surface_tension;
+        }
         scene
     }
 }
@@ -433,7 +441,8 @@ pub enum Extent {
 
 /// The cases of a study: for each benchmark every solver at three resolutions with the other
 /// knobs at their defaults, then, at the middle resolution, each knob moved away from its
-/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, the other boundary model).
+/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, the other boundary model or,
+/// for the drops, the other surface tension model).
 pub fn grid(extent: Extent) -> Vec<Case> {
     let mut cases = Vec::new();
     for benchmark in Benchmark::ALL {
@@ -472,6 +481,15 @@ fn variations(base: Case) -> Vec<Case> {
             BoundaryModel::Particles => BoundaryModel::Collide,
         };
         out.push(Case { boundary, ..base });
+    } else {
+        let surface_tension = match base.surface_tension {
+            SurfaceTensionModel::Muller2003 => SurfaceTensionModel::Akinci2013,
+            SurfaceTensionModel::Akinci2013 => SurfaceTensionModel::Muller2003,
+        };
+        out.push(Case {
+            surface_tension,
+            ..base
+        });
     }
     out
 }

@@ -9,6 +9,7 @@ Charypar & Gross (SCA 2003), with headless rendering. All units are SI.
 """
 
 from ._sphfluid import Renderer, Scene, Simulation, __version__, save_png, surface
+from .study import run_case, study, study_cases
 from .errors import (
     ArgumentError,
     ArrayTypeError,
@@ -27,6 +28,9 @@ __all__ = [
     "Renderer",
     "surface",
     "save_png",
+    "study",
+    "study_cases",
+    "run_case",
     "__version__",
     "SphError",
     "ConfigError",

@@ -7,7 +7,16 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
-__all__ = ["Renderer", "Scene", "Simulation", "__version__", "save_png", "surface"]
+__all__ = [
+    "Renderer",
+    "Scene",
+    "Simulation",
+    "__version__",
+    "run_study_case",
+    "save_png",
+    "study_cases",
+    "surface",
+]
 
 _ArrayLike = npt.ArrayLike
 _Vec3 = Union[Sequence[float], npt.NDArray[np.floating[Any]]]
@@ -151,3 +160,5 @@ def surface(
     Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32]],
 ]: ...
 def save_png(image: npt.NDArray[np.uint8], path: Union[str, "os.PathLike[str]"]) -> None: ...
+def study_cases(quick: bool = True) -> str: ...
+def run_study_case(case: str) -> str: ...

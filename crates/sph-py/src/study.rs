@@ -1,0 +1,39 @@
+//! The speed–accuracy study's cases and runner, as JSON text for `sphfluid.study` (which turns
+//! it into dicts and spreads the runs over an executor).
+
+use crate::errors::{OrRaise, raise};
+use pyo3::prelude::*;
+use sph_core::study::{self, Case, Extent};
+
+/// The cases of the study grid (`quick` for the coarse one), as a JSON list.
+#[pyfunction]
+#[pyo3(signature = (quick = true))]
+pub(crate) fn study_cases(py: Python<'_>, quick: bool) -> PyResult<String> {
+    let extent = if quick { Extent::Quick } else { Extent::Full };
+    serde_json::to_string(&study::grid(extent)).map_err(|e| raise(py, "SphError", e.to_string()))
+}
+
+/// Runs one case given as JSON and returns its outcome as JSON, with the GIL released. The
+/// outcome's `peak_memory_bytes` counts the heap this module allocated during the run.
+#[pyfunction]
+pub(crate) fn run_study_case(py: Python<'_>, case: &str) -> PyResult<String> {
+    let case: Case = serde_json::from_str(case).map_err(|e| {
+        raise(
+            py,
+            "ConfigError",
+            format!("invalid study case: {e} (fields: benchmark, resolution, solver, cfl, support_ratio, boundary, surface_tension)"),
+        )
+    })?;
+    let outcome = py
+        .detach(|| {
+            crate::ALLOCATOR.reset_peak_usage();
+            let before = crate::ALLOCATOR.current_usage();
+            study::run_case(&case).map(|mut o| {
+                o.peak_memory_bytes =
+                    Some(crate::ALLOCATOR.peak_usage().saturating_sub(before) as u64);
+                o
+            })
+        })
+        .or_raise(py)?;
+    serde_json::to_string(&outcome).map_err(|e| raise(py, "SphError", e.to_string()))
+}

@@ -1,0 +1,145 @@
+//! One Pareto plot per accuracy metric: error against cost, every run a point coloured by
+//! solver, the frontier drawn through the runs no other beats.
+
+use super::report::points;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+use sph_core::study::pareto::frontier;
+use sph_core::study::{Metric, Outcome, Solver};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+const SIZE: (u32, u32) = (900, 600);
+/// Errors below this are drawn at it (the axis is logarithmic).
+const FLOOR: f64 = 1e-6;
+/// Where a TrueType font is looked for when `SPHFLUID_FONT` is not set.
+const FONTS: [&str; 4] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/System/Library/Fonts/Supplemental/Arial.ttf",
+    "C:\\Windows\\Fonts\\arial.ttf",
+];
+
+type PlotError = Box<dyn std::error::Error>;
+
+/// Registers a font for the plots' text, once.
+fn font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            let candidates: Vec<PathBuf> = std::env::var_os("SPHFLUID_FONT")
+                .map(PathBuf::from)
+                .into_iter()
+                .chain(FONTS.iter().map(PathBuf::from))
+                .collect();
+            let bytes = candidates
+                .iter()
+                .find_map(|p| std::fs::read(p).ok())
+                .ok_or_else(|| {
+                    "no TrueType font for the plots' text: set SPHFLUID_FONT to a .ttf file, or \
+                     install DejaVu (Debian: fonts-dejavu-core)"
+                        .to_string()
+                })?;
+            // plotters keeps registered fonts for the life of the program.
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            register_font("sans-serif", FontStyle::Normal, bytes)
+                .map_err(|_| "the plots' font is not a valid TrueType file".to_string())
+        })
+        .clone()
+}
+
+fn colour(solver: Solver) -> RGBColor {
+    match solver {
+        Solver::MullerSoft => RGBColor(230, 159, 0),
+        Solver::MullerStiff => RGBColor(213, 94, 0),
+        Solver::Tait => RGBColor(0, 114, 178),
+        Solver::DfsphLoose => RGBColor(0, 158, 115),
+        Solver::DfsphTight => RGBColor(204, 121, 167),
+    }
+}
+
+/// Writes `pareto_<metric>.png` for every traded metric some run measured.
+pub fn pareto_plots(out: &Path, outcomes: &[Outcome]) -> Result<Vec<(Metric, PathBuf)>, PlotError> {
+    font()?;
+    let mut written = Vec::new();
+    for metric in Metric::ALL.into_iter().filter(|m| m.is_traded()) {
+        let found = points(outcomes, metric);
+        if found.is_empty() {
+            continue;
+        }
+        let path = out.join(format!("pareto_{}.png", metric.name()));
+        let mut rgb = vec![255u8; (SIZE.0 * SIZE.1 * 3) as usize];
+        draw(&mut rgb, metric, outcomes, &found)?;
+        save_png(&path, &rgb)?;
+        written.push((metric, path));
+    }
+    Ok(written)
+}
+
+fn draw(
+    rgb: &mut [u8],
+    metric: Metric,
+    outcomes: &[Outcome],
+    found: &[(usize, (f64, f64))],
+) -> Result<(), PlotError> {
+    let pts: Vec<(f64, f64)> = found.iter().map(|&(_, (c, e))| (c, e.max(FLOOR))).collect();
+    let (x0, x1) = span(pts.iter().map(|p| p.0));
+    let (y0, y1) = span(pts.iter().map(|p| p.1));
+    let root = BitMapBackend::with_buffer(rgb, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(metric.description(), ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("wall-clock seconds per simulated second")
+        .y_desc(format!("{} (error)", metric.name()))
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    let line: Vec<(f64, f64)> = frontier(&pts).into_iter().map(|i| pts[i]).collect();
+    chart
+        .draw_series(LineSeries::new(line, BLACK.stroke_width(2)))?
+        .label("Pareto frontier")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    for solver in Solver::ALL {
+        let colour = colour(solver);
+        let mine = found
+            .iter()
+            .zip(&pts)
+            .filter(|((i, _), _)| outcomes[*i].case.solver == solver)
+            .map(|(_, &p)| Circle::new(p, 5, colour.filled()));
+        chart
+            .draw_series(mine)?
+            .label(solver.name())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// The range of `values` widened by a third of a decade each way.
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(l, h), v| (l.min(v), h.max(v)));
+    let lo = if lo.is_finite() { lo } else { FLOOR };
+    (lo / 2.0, hi.max(lo) * 2.0)
+}
+
+fn save_png(path: &Path, rgb: &[u8]) -> Result<(), PlotError> {
+    let file =
+        std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), SIZE.0, SIZE.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.write_header()?.write_image_data(rgb)?;
+    Ok(())
+}

@@ -1,0 +1,298 @@
+//! The study's tables: one CSV row per run, and the markdown report with the recommendations,
+//! the stability tables and every run.
+
+use super::Findings;
+use sph_core::boundary::BoundaryModel;
+use sph_core::study::pareto::best_within;
+use sph_core::study::stability::{Stepping, Trial, Verdict};
+use sph_core::study::{Extent, Metric, Outcome};
+use std::fmt::Write;
+use std::path::PathBuf;
+
+const COLUMNS: &str = "label,benchmark,resolution,solver,cfl,support_ratio,boundary,particles,\
+spacing_m,simulated_s,steps,wall_s,wall_per_simulated_s,particle_steps_per_s,peak_memory_bytes";
+
+fn boundary_name(b: BoundaryModel) -> &'static str {
+    match b {
+        BoundaryModel::Collide => "collide",
+        BoundaryModel::Particles => "particles",
+    }
+}
+
+/// One row per run; a metric a benchmark does not give is empty, and so is a failure if none.
+pub fn csv(outcomes: &[Outcome]) -> String {
+    let mut s = String::from(COLUMNS);
+    for m in Metric::ALL {
+        let _ = write!(s, ",{}", m.name());
+    }
+    s.push_str(",failure\n");
+    for o in outcomes {
+        let c = &o.case;
+        let _ = write!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.0},{}",
+            c.label(),
+            c.benchmark.name(),
+            c.resolution,
+            c.solver.name(),
+            c.cfl,
+            c.support_ratio,
+            boundary_name(c.boundary),
+            o.particles,
+            o.spacing,
+            o.simulated,
+            o.steps,
+            o.wall_seconds,
+            o.wall_per_simulated(),
+            o.particle_steps_per_second(),
+            o.peak_memory_bytes.map_or(String::new(), |b| b.to_string())
+        );
+        for m in Metric::ALL {
+            let v = o
+                .metrics
+                .get(&m)
+                .map_or(String::new(), |v| format!("{v:.6}"));
+            let _ = write!(s, ",{v}");
+        }
+        let failure = o.failure.as_deref().unwrap_or("").replace(['"', ','], ";");
+        let _ = writeln!(s, ",{failure}");
+    }
+    s
+}
+
+/// The progress line of one run.
+pub fn line(o: &Outcome) -> String {
+    let metrics: Vec<String> = o
+        .metrics
+        .iter()
+        .map(|(m, v)| format!("{} {v:.4}", m.name()))
+        .collect();
+    format!(
+        "{:<52} {:>6} particles {:>7.2} s wall ({:>7.2} s per simulated s)  {}{}",
+        o.case.label(),
+        o.particles,
+        o.wall_seconds,
+        o.wall_per_simulated(),
+        metrics.join(", "),
+        o.failure
+            .as_deref()
+            .map_or(String::new(), |f| format!("  [{f}]"))
+    )
+}
+
+/// The budgets of the recommendation table: every decade from the cheapest run's to the
+/// dearest's, in wall seconds per simulated second.
+fn budgets(costs: &[f64]) -> Vec<f64> {
+    let finite = costs.iter().copied().filter(|c| c.is_finite() && *c > 0.0);
+    let (lo, hi) = finite.fold((f64::INFINITY, 0.0f64), |(l, h), c| (l.min(c), h.max(c)));
+    if !lo.is_finite() {
+        return Vec::new();
+    }
+    let first = lo.log10().ceil() as i32;
+    let last = hi.log10().ceil() as i32;
+    (first..=last).map(|e| 10f64.powi(e)).collect()
+}
+
+/// `(cost, error)` of every run that measured `metric`.
+pub fn points(outcomes: &[Outcome], metric: Metric) -> Vec<(usize, (f64, f64))> {
+    outcomes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, o)| Some((i, (o.wall_per_simulated(), *o.metrics.get(&metric)?))))
+        .collect()
+}
+
+fn recommendations(s: &mut String, outcomes: &[Outcome]) {
+    s.push_str("## For a given budget, the most accurate setting\n\n");
+    s.push_str(
+        "Cost is wall-clock seconds per simulated second on this machine; a budget row names \
+         the run with the smallest error among those that cost at most the budget.\n\n",
+    );
+    for metric in Metric::ALL.into_iter().filter(|m| m.is_traded()) {
+        let found = points(outcomes, metric);
+        if found.is_empty() {
+            continue;
+        }
+        let pts: Vec<(f64, f64)> = found.iter().map(|p| p.1).collect();
+        let _ = writeln!(s, "### `{}`: {}\n", metric.name(), metric.description());
+        s.push_str("| budget (s per simulated s) | most accurate setting | error | cost |\n");
+        s.push_str("|---:|---|---:|---:|\n");
+        for budget in budgets(&pts.iter().map(|p| p.0).collect::<Vec<_>>()) {
+            let Some(best) = best_within(&pts, budget) else {
+                let _ = writeln!(s, "| ≤ {budget} | (none this cheap) | | |");
+                continue;
+            };
+            let (index, (cost, error)) = found[best];
+            let _ = writeln!(
+                s,
+                "| ≤ {budget} | `{}` | {error:.4} | {cost:.2} |",
+                outcomes[index].case.label()
+            );
+        }
+        s.push('\n');
+    }
+}
+
+fn verdict(t: &Trial) -> String {
+    match &t.verdict {
+        Verdict::Stable { .. } => "stable".into(),
+        Verdict::Refused {
+            limit, after_steps, ..
+        } if *after_steps == 0 => format!("refused ({limit})"),
+        Verdict::Refused {
+            limit, after_steps, ..
+        } => format!("refused after {after_steps} steps ({limit})"),
+        Verdict::Failed { reason } => format!("**FAILED**: {reason}"),
+    }
+}
+
+fn stability(s: &mut String, f: &Findings) {
+    if f.adaptive.is_empty() {
+        return;
+    }
+    s.push_str("## Stability at the extremes\n\n");
+    s.push_str(
+        "A 6³ block of water at rest in a tank (Müller's gas): finite, every particle inside and \
+         no energy gained (kinetic + potential never above the start's plus the surface energy \
+         the block could release, to 1 % of MgH/2).\n\n",
+    );
+    let stable = f
+        .adaptive
+        .iter()
+        .filter(|t| matches!(t.verdict, Verdict::Stable { .. }))
+        .count();
+    let worst = f
+        .adaptive
+        .iter()
+        .filter_map(|t| match t.verdict {
+            Verdict::Stable { energy_gain, .. } => Some(energy_gain),
+            _ => None,
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    let _ = writeln!(
+        s,
+        "Adaptive steps, 0.2 s, every combination of stiffness 1, 10², 10⁴, 10⁶ m²/s², \
+         viscosity 0, 1, 10³ × water, CFL 0.1, 0.4, 1 and surface tension 0, 1, 100 × water: \
+         **{stable} of {} stable**; the largest energy above the bound was {worst:.2e} MgH/2.\n",
+        f.adaptive.len()
+    );
+    for t in f
+        .adaptive
+        .iter()
+        .filter(|t| !matches!(t.verdict, Verdict::Stable { .. }))
+    {
+        let _ = writeln!(s, "- {:?}: {}", t.knobs, verdict(t));
+    }
+    s.push_str(
+        "\nFixed steps (0.05 s or 200 steps, water's viscosity): each either runs stably or is \
+         refused up front naming the limit.\n\n| k (m²/s²) \\ dt (s) |",
+    );
+    let dts: Vec<f32> = f
+        .fixed
+        .iter()
+        .filter_map(|t| match t.stepping {
+            Stepping::Fixed { dt, .. } => Some(dt),
+            Stepping::Adaptive { .. } => None,
+        })
+        .fold(Vec::new(), |mut v, dt| {
+            if !v.contains(&dt) {
+                v.push(dt);
+            }
+            v
+        });
+    for dt in &dts {
+        let _ = write!(s, " {dt:e} |");
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|".repeat(dts.len()));
+    let mut last = f32::NAN;
+    for t in &f.fixed {
+        if t.knobs.stiffness != last {
+            last = t.knobs.stiffness;
+            let _ = write!(s, "\n| {:e} |", last);
+        }
+        let _ = write!(s, " {} |", verdict(t));
+    }
+    s.push_str(
+        "\n\nCritical CFL: the largest fixed step found stable (bisection to 2 %, refusals off) \
+         as `λ = dt·c/h`, against the CFL condition's 1 and the largest step accepted by \
+         default (`cfl × fixed_dt_tolerance` = 0.4 × 2).\n\n\
+         | k (m²/s²) | c (m/s) | measured λ | predicted λ | accepted λ |\n|---:|---:|---:|---:|---:|\n",
+    );
+    for c in &f.critical {
+        let _ = writeln!(
+            s,
+            "| {:e} | {:.0} | {:.2} | {:.2} | {:.2} |",
+            c.stiffness,
+            c.stiffness.sqrt(),
+            c.measured,
+            c.predicted,
+            c.accepted
+        );
+    }
+    s.push('\n');
+}
+
+fn every_run(s: &mut String, outcomes: &[Outcome]) {
+    s.push_str("## Every run\n\n| setting | particles | steps | wall s | s per simulated s | M particle-steps/s | peak MiB | errors |\n|---|---:|---:|---:|---:|---:|---:|---|\n");
+    for o in outcomes {
+        let mut errors: Vec<String> = o
+            .metrics
+            .iter()
+            .map(|(m, v)| format!("{} {v:.4}", m.name()))
+            .collect();
+        if let Some(f) = &o.failure {
+            errors.push(format!("({f})"));
+        }
+        let _ = writeln!(
+            s,
+            "| `{}` | {} | {} | {:.2} | {:.2} | {:.2} | {} | {} |",
+            o.case.label(),
+            o.particles,
+            o.steps,
+            o.wall_seconds,
+            o.wall_per_simulated(),
+            o.particle_steps_per_second() / 1e6,
+            o.peak_memory_bytes
+                .map_or("".into(), |b| format!("{:.1}", b as f64 / 1048576.0)),
+            errors.join(", ")
+        );
+    }
+}
+
+/// The report: recommendations, plots, stability tables and every run.
+pub fn markdown(f: &Findings, plots: &[(Metric, PathBuf)]) -> String {
+    let mut s = format!(
+        "# sphfluid study ({})\n\n{} runs on {} threads. Knobs: resolution (three levels per \
+         benchmark), solver (Müller's gas soft and stiff, Tait, DFSPH loose and tight), CFL \
+         factor, support radius `h/d`, boundary model; each benchmark's settings, metrics and \
+         protocols are documented in `sph_core::study`. All accumulation is f32 with f64 \
+         energies and moments; there is no other precision choice to sweep.\n\n",
+        match f.extent {
+            Extent::Quick => "quick",
+            Extent::Full => "full",
+        },
+        f.outcomes.len(),
+        rayon::current_num_threads()
+    );
+    recommendations(&mut s, &f.outcomes);
+    s.push_str("## Pareto plots\n\n");
+    for (metric, path) in plots {
+        let name = path.file_name().map_or("".into(), |n| n.to_string_lossy());
+        let _ = writeln!(s, "![{}]({name})\n", metric.description());
+    }
+    stability(&mut s, f);
+    every_run(&mut s, &f.outcomes);
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budgets_cover_every_decade_of_cost() {
+        assert_eq!(budgets(&[0.5, 3.0, 42.0]), vec![1.0, 10.0, 100.0]);
+        assert_eq!(budgets(&[f64::NAN]), Vec::<f64>::new());
+    }
+}
