@@ -88,9 +88,11 @@ fn budgets(costs: &[f64]) -> Vec<f64> {
     if !lo.is_finite() {
         return Vec::new();
     }
-    let first = lo.log10().ceil() as i32;
-    let last = hi.log10().ceil() as i32;
-    (first..=last).map(|e| 10f64.powi(e)).collect()
+    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    (first..=last)
+        .flat_map(|e| [10f64.powi(e), 3.0 * 10f64.powi(e)])
+        .filter(|&b| b >= lo && b < 3.0 * hi)
+        .collect()
 }
 
 /// `(cost, error)` of every run that measured `metric`.
@@ -153,8 +155,10 @@ fn stability(s: &mut String, f: &Findings) {
     s.push_str("## Stability at the extremes\n\n");
     s.push_str(
         "A 6³ block of water at rest in a tank (Müller's gas): finite, every particle inside and \
-         no energy gained (kinetic + potential never above the start's plus the surface energy \
-         the block could release, to 1 % of MgH/2).\n\n",
+         no energy gained: kinetic + gravitational energy (+ the cohesion's pair potential with \
+         Akinci's model) never above the start's (+ the surface energy σA the block could \
+         release with Müller's model, which has no potential), to 1 % of MgH/2 plus 10 % of the \
+         largest kinetic energy (symplectic Euler's energy wobbles at λ = 1).\n\n",
     );
     let stable = f
         .adaptive
@@ -172,8 +176,8 @@ fn stability(s: &mut String, f: &Findings) {
     let _ = writeln!(
         s,
         "Adaptive steps, 0.2 s, every combination of stiffness 1, 10², 10⁴, 10⁶ m²/s², \
-         viscosity 0, 1, 10³ × water, CFL 0.1, 0.4, 1 and surface tension 0, 1, 100 × water: \
-         **{stable} of {} stable**; the largest energy above the bound was {worst:.2e} MgH/2.\n",
+         viscosity 0, 1, 10³ × water, CFL 0.1, 0.4, 1 and surface tension 0, 1, 100 × water \
+         (Müller's and Akinci's): **{stable} of {} stable**; the largest energy above the bound was {worst:.2e} MgH/2.\n",
         f.adaptive.len()
     );
     for t in f
@@ -292,7 +296,10 @@ mod tests {
 
     #[test]
     fn budgets_cover_every_decade_of_cost() {
-        assert_eq!(budgets(&[0.5, 3.0, 42.0]), vec![1.0, 10.0, 100.0]);
+        assert_eq!(
+            budgets(&[0.5, 3.0, 42.0]),
+            vec![1.0, 3.0, 10.0, 30.0, 100.0]
+        );
         assert_eq!(budgets(&[f64::NAN]), Vec::<f64>::new());
     }
 }

@@ -50,14 +50,27 @@ fn an_isolated_particle_falls_freely_instead_of_dividing_by_zero() {
 }
 
 #[test]
-fn coincident_particles_stay_finite() {
+fn coincident_particles_are_refused_and_a_tight_cluster_stays_finite() {
     let mut sim = Simulation::new(free_dfsph()).unwrap();
     let same = vec![Vec3::splat(0.3); 8];
-    sim.add_particles(&same, &[Vec3::ZERO; 8]).unwrap();
+    // Exactly coincident particles are refused (no kernel gradient could part them); a
+    // cluster a tenth of a millimetre apart is accepted and must stay finite.
+    let refused = sim.add_particles(&same, &[Vec3::ZERO; 8]);
+    assert!(
+        matches!(
+            refused,
+            Err(SphError::InvalidArgument {
+                name: "positions",
+                ..
+            })
+        ),
+        "{refused:?}"
+    );
+    assert_eq!(sim.len(), 0);
     let mut near = same.clone();
     near.iter_mut()
         .enumerate()
-        .for_each(|(i, p)| p.x += i as f32 * 1e-9);
+        .for_each(|(i, p)| p.x += i as f32 * 1e-4);
     sim.add_particles(&near, &[Vec3::ZERO; 8]).unwrap();
     for _ in 0..50 {
         sim.advance(1e-2).unwrap();

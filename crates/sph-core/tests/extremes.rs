@@ -126,3 +126,36 @@ fn one_particle_and_none_step_like_any_other_scene() {
         );
     }
 }
+
+/// All particles at one point: refused, naming the argument, and nothing changes. The same
+/// 216 particles packed into a cube a tenth of a spacing wide (density ~10³ ρ₀ by the kernel
+/// sum) blow apart but stay finite and inside the tank.
+#[test]
+fn particles_at_one_point_are_refused_and_a_crushed_cube_stays_in_the_tank() {
+    for (case, pressure, boundary) in solvers() {
+        let mut sim = Simulation::new(tank_scene(pressure, boundary, vec![])).unwrap();
+        let centre = Vec3::splat(0.5 * TANK);
+        let refused = sim.add_particles(&[centre; 200], &[Vec3::ZERO; 200]);
+        let message = refused.expect_err(case).to_string();
+        assert!(
+            message.contains("positions") && message.contains("distinct"),
+            "{message}"
+        );
+        assert_eq!(sim.len(), 0, "{case}");
+        let step = 0.1 * SPACING / 6.0;
+        let crushed: Vec<Vec3> = (0..216)
+            .map(|i| centre + step * Vec3::new((i % 6) as f32, (i / 6 % 6) as f32, (i / 36) as f32))
+            .collect();
+        sim.add_particles(&crushed, &vec![Vec3::ZERO; crushed.len()])
+            .unwrap();
+        for _ in 0..10 {
+            sim.advance(0.02).unwrap_or_else(|e| panic!("{case}: {e}"));
+            assert_sane(&sim, case);
+        }
+        println!(
+            "{case}: crushed cube after 0.2 s: {} steps, max speed {:.2} m/s",
+            sim.diagnostics().steps,
+            sim.diagnostics().max_speed
+        );
+    }
+}

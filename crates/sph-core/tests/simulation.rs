@@ -106,7 +106,7 @@ fn lattice_interior_has_rest_density() {
 }
 
 #[test]
-fn coincident_particles_stay_finite() {
+fn coincident_particles_are_refused_and_a_tight_cluster_stays_finite() {
     for gradient in [PressureForce::Monaghan1992, PressureForce::Muller2003] {
         let mut scene = free_scene(gradient);
         scene.surface_tension = Some(SurfaceTension::muller2003(0.07, 1.0));
@@ -115,8 +115,21 @@ fn coincident_particles_stay_finite() {
         let mut near = same.clone();
         near.iter_mut()
             .enumerate()
-            .for_each(|(i, p)| p.x += i as f32 * 1e-9);
-        sim.add_particles(&same, &[Vec3::ZERO; 8]).unwrap();
+            .for_each(|(i, p)| p.x += i as f32 * 1e-4);
+        // Exactly coincident particles are refused (no kernel gradient could part them); a
+        // cluster a tenth of a millimetre apart is accepted and must stay finite.
+        let refused = sim.add_particles(&same, &[Vec3::ZERO; 8]);
+        assert!(
+            matches!(
+                refused,
+                Err(SphError::InvalidArgument {
+                    name: "positions",
+                    ..
+                })
+            ),
+            "{refused:?}"
+        );
+        assert_eq!(sim.len(), 0);
         sim.add_particles(&near, &[Vec3::ZERO; 8]).unwrap();
         for _ in 0..50 {
             sim.advance(1e-3).unwrap();

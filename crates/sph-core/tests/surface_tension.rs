@@ -1,5 +1,5 @@
 //! Akinci et al. (2013) surface tension: pairwise, so momentum is conserved; it pulls a cube
-//! of water round; coincident particles stay finite.
+//! of water round; a tight cluster stays finite.
 
 use sph_core::forces::{SurfaceTension, SurfaceTensionModel};
 use sph_core::scene::{Block, Fluid};
@@ -64,12 +64,14 @@ fn akinci_pulls_a_cube_round() {
 }
 
 #[test]
-fn coincident_particles_with_akinci_stay_finite() {
+fn a_tight_cluster_with_akinci_stays_finite() {
     let mut scene = free_blob(SurfaceTensionModel::Akinci2013);
     scene.blocks.clear();
     let mut sim = Simulation::new(scene).unwrap();
-    sim.add_particles(&[Vec3::splat(0.3); 16], &[Vec3::ZERO; 16])
-        .unwrap();
+    let cluster: Vec<Vec3> = (0..16)
+        .map(|i| Vec3::splat(0.3 + i as f32 * 1e-6))
+        .collect();
+    sim.add_particles(&cluster, &[Vec3::ZERO; 16]).unwrap();
     sim.advance(0.01).unwrap();
     assert!(
         sim.positions()

@@ -327,3 +327,16 @@ fn a_glass_collider_needs_walls_thinner_than_itself() {
         sph_core::boundary::Shape::Glass { segments: 48, .. }
     ));
 }
+
+/// Regression: DFSPH with only the projection boundary let particles pressed into a tank's
+/// corner meet at one point (the projection's fixed point), where no kernel gradient could
+/// part them, and its solve diverged (non-finite at 0.06 s in the study's hydrostatic tank).
+/// The combination is refused; DFSPH in free space stays allowed.
+#[test]
+fn dfsph_with_colliders_needs_boundary_particles() {
+    let mut scene = sph_core::presets::dfsph_dam_break(0.05);
+    scene.boundary = sph_core::boundary::BoundaryModel::Collide;
+    assert_names(&scene, "boundary", "particles");
+    scene.colliders.clear();
+    assert!(scene.validate().is_ok());
+}

@@ -187,6 +187,18 @@ impl Scene {
                  has its own symmetric pressure force; leave pressure_force out",
             );
         }
+        if self.pressure.dfsph().is_some()
+            && self.boundary == BoundaryModel::Collide
+            && !self.colliders.is_empty()
+        {
+            p.push(
+                "boundary",
+                "DFSPH needs boundary = \"particles\" to feel its colliders: with the projection \
+                 alone its pressure cannot see the walls, particles pressed into a corner meet at \
+                 one point, and the solve diverges (a settling tank went non-finite at 0.06 s); \
+                 set boundary = \"particles\", or use a state equation",
+            );
+        }
         if let Some(v) = &self.viscosity {
             v.validate(&mut p);
         }

@@ -2,6 +2,7 @@
 
 mod boundary_particles;
 mod checkpoint;
+mod coincident;
 pub mod dfsph;
 mod diagnostics;
 mod emission;
@@ -284,7 +285,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Adds particles at `positions` (m) with `velocities` (m/s); returns their ids.
+    /// Adds particles at `positions` (m) with `velocities` (m/s); returns their ids. Positions
+    /// closer than a millionth of the support radius to each other or to a particle already
+    /// there are refused (the kernels could never push them apart).
     pub fn add_particles(
         &mut self,
         positions: &[Vec3],
@@ -303,6 +306,14 @@ impl Simulation {
         check_all("positions", positions)?;
         check_all("velocities", velocities)?;
         let total = self.len() + positions.len();
+        if total <= self.scene.max_particles {
+            coincident::check_distinct(
+                "positions",
+                &self.positions,
+                positions,
+                self.coincident_distance(),
+            )?;
+        }
         if total > self.scene.max_particles {
             return Err(too_many(total, self.scene.max_particles));
         }
@@ -318,12 +329,19 @@ impl Simulation {
         Ok(())
     }
 
-    /// Replaces every position (m); the slice must hold one per particle, in storage order.
+    /// Replaces every position (m); the slice must hold one per particle, in storage order, no
+    /// two closer than a millionth of the support radius.
     pub fn set_positions(&mut self, positions: &[Vec3]) -> Result<()> {
         self.check_len("positions", positions.len())?;
         check_all("positions", positions)?;
+        coincident::check_distinct("positions", &[], positions, self.coincident_distance())?;
         self.positions.copy_from_slice(positions);
         Ok(())
+    }
+
+    /// Particles closer than this (m) cannot be told apart by the kernels.
+    fn coincident_distance(&self) -> f32 {
+        crate::kernel::COINCIDENT * self.resolution.support_radius
     }
 
     /// The stability limits now, each with its largest stable step in seconds, using the

@@ -28,6 +28,10 @@ pub(super) const SPEED: f32 = 0.120_664;
 pub(super) const THRESHOLD_TIMES_H: f32 = 0.3229;
 /// Samples either side an extremum must top: an eighth of a Rayleigh period at 40 a period.
 const EXTREMUM_WINDOW: usize = 5;
+/// The most the intervals between extrema may vary (their standard deviation over their mean)
+/// for the signal to count as an oscillation: a damped sine sampled 40 times a period varies by
+/// under 1 %.
+const MAX_INTERVAL_SPREAD: f64 = 0.2;
 /// The surface displacement of the oscillation over the radius.
 const AMPLITUDE: f32 = 0.1;
 
@@ -107,14 +111,8 @@ pub(super) fn oscillate(sim: &mut Simulation) -> Measured {
         }
     };
     match frequency(&samples, EXTREMUM_WINDOW) {
-        Some(w) => out.set(Metric::Frequency, (w / omega - 1.0).abs()),
-        None => {
-            out.failure = Some(
-                "the drop did not oscillate: fewer than two extrema of its deformation in 2.5 \
-                 Rayleigh periods"
-                    .into(),
-            )
-        }
+        Ok(w) => out.set(Metric::Frequency, (w / omega - 1.0).abs()),
+        Err(why) => out.failure = Some(why),
     }
     out
 }
@@ -181,10 +179,11 @@ fn cubicity(sim: &Simulation) -> f64 {
 }
 
 /// The angular frequency of the signal from the mean interval between its extrema (π for a
-/// damped sine, whatever its offset and decay), or `None` with fewer than two. An extremum is
-/// the largest or smallest sample within `window` samples either side, placed between samples
-/// by a parabola through its neighbours.
-fn frequency(samples: &[(f64, f64)], window: usize) -> Option<f64> {
+/// damped sine, whatever its offset and decay). An extremum is the largest or smallest sample
+/// within `window` samples either side, placed between samples by a parabola through its
+/// neighbours. A clean oscillation has at least three extrema at even intervals; anything else
+/// (noise, a drop flying apart) is an error saying why.
+fn frequency(samples: &[(f64, f64)], window: usize) -> Result<f64, String> {
     let extrema: Vec<f64> = (window..samples.len().saturating_sub(window))
         .filter(|&i| {
             let around = &samples[i - window..=i + window];
@@ -203,8 +202,25 @@ fn frequency(samples: &[(f64, f64)], window: usize) -> Option<f64> {
             samples[i].0 + shift * step
         })
         .collect();
-    let (first, last) = (extrema.first()?, extrema.last()?);
-    (extrema.len() >= 2).then(|| std::f64::consts::PI * (extrema.len() - 1) as f64 / (last - first))
+    if extrema.len() < 3 {
+        return Err(format!(
+            "no n = 2 oscillation: {} extrema of the deformation in 2.5 Rayleigh periods",
+            extrema.len()
+        ));
+    }
+    let intervals: Vec<f64> = extrema.windows(2).map(|w| w[1] - w[0]).collect();
+    let mean = intervals.iter().sum::<f64>() / intervals.len() as f64;
+    let spread =
+        (intervals.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / intervals.len() as f64).sqrt()
+            / mean;
+    if spread > MAX_INTERVAL_SPREAD {
+        return Err(format!(
+            "no clean n = 2 oscillation: the intervals between the deformation's extrema vary \
+             by {:.0} % (noise, not a mode)",
+            100.0 * spread
+        ));
+    }
+    Ok(std::f64::consts::PI / mean)
 }
 
 #[cfg(test)]
@@ -222,7 +238,11 @@ mod tests {
             .collect();
         let found = frequency(&samples, 5).unwrap();
         assert!((found / w - 1.0).abs() < 1e-3, "{found}");
-        assert_eq!(frequency(&samples[..20], 5), None);
+        assert!(frequency(&samples[..20], 5).is_err());
+        let noise: Vec<_> = (0..400)
+            .map(|i| (i as f64 * 0.005, ((i * 7919) % 113) as f64))
+            .collect();
+        assert!(frequency(&noise, 5).is_err(), "{:?}", frequency(&noise, 5));
     }
 
     #[test]

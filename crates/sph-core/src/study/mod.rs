@@ -441,8 +441,8 @@ pub enum Extent {
 
 /// The cases of a study: for each benchmark every solver at three resolutions with the other
 /// knobs at their defaults, then, at the middle resolution, each knob moved away from its
-/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, the other boundary model or,
-/// for the drops, the other surface tension model).
+/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, boundary particles for the state
+/// equations or, for the drops, the other surface tension model).
 pub fn grid(extent: Extent) -> Vec<Case> {
     let mut cases = Vec::new();
     for benchmark in Benchmark::ALL {
@@ -476,11 +476,13 @@ fn variations(base: Case) -> Vec<Case> {
         });
     }
     if base.benchmark.has_walls() {
-        let boundary = match base.boundary {
-            BoundaryModel::Collide => BoundaryModel::Particles,
-            BoundaryModel::Particles => BoundaryModel::Collide,
-        };
-        out.push(Case { boundary, ..base });
+        // DFSPH needs boundary particles (the scene refuses it otherwise).
+        if base.boundary == BoundaryModel::Collide {
+            out.push(Case {
+                boundary: BoundaryModel::Particles,
+                ..base
+            });
+        }
     } else {
         let surface_tension = match base.surface_tension {
             SurfaceTensionModel::Muller2003 => SurfaceTensionModel::Akinci2013,
