@@ -61,7 +61,7 @@ fn shake(mut sim: Simulation, seconds: f64) -> (usize, f32) {
         let out = sim
             .positions()
             .iter()
-            .filter(|p| !(p.cmpge(lo).all() && p.cmple(hi).all()) || !p.is_finite())
+            .filter(|p| !(p.cmpge(lo).all() && p.cmple(hi).all() && p.is_finite()))
             .count();
         outside = outside.max(out + count - sim.len());
         climb = climb.max(sim.positions().iter().map(|p| p.y).fold(0.0, f32::max));
