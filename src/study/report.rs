@@ -121,13 +121,14 @@ fn recommendations(s: &mut String, outcomes: &[Outcome]) {
         s.push_str("|---:|---|---:|---:|\n");
         for budget in budgets(&pts.iter().map(|p| p.0).collect::<Vec<_>>()) {
             let Some(best) = best_within(&pts, budget) else {
-                let _ = writeln!(s, "| ≤ {budget} | (none this cheap) | | |");
+                let _ = writeln!(s, "| ≤ {} | (none this cheap) | | |", budget_text(budget));
                 continue;
             };
             let (index, (cost, error)) = found[best];
             let _ = writeln!(
                 s,
-                "| ≤ {budget} | `{}` | {error:.4} | {cost:.2} |",
+                "| ≤ {} | `{}` | {error:.4} | {cost:.2} |",
+                budget_text(budget),
                 outcomes[index].case.label()
             );
         }
@@ -135,7 +136,17 @@ fn recommendations(s: &mut String, outcomes: &[Outcome]) {
     }
 }
 
+/// A budget as written: 0.3, 1, 30 (not 0.30000000000000004).
+fn budget_text(b: f64) -> String {
+    format!("{}", (b * 1e6).round() / 1e6)
+}
+
+/// A verdict as a table cell (the limits' formulas hold `|a|`).
 fn verdict(t: &Trial) -> String {
+    verdict_text(t).replace('|', "\\|")
+}
+
+fn verdict_text(t: &Trial) -> String {
     match &t.verdict {
         Verdict::Stable { .. } => "stable".into(),
         Verdict::Refused {
@@ -301,5 +312,6 @@ mod tests {
             vec![1.0, 3.0, 10.0, 30.0, 100.0]
         );
         assert_eq!(budgets(&[f64::NAN]), Vec::<f64>::new());
+        assert_eq!(budget_text(budgets(&[0.25, 0.5])[0]), "0.3");
     }
 }
