@@ -4,7 +4,7 @@
 mod plot;
 mod report;
 
-use sph_core::study::stability::{self, CriticalCfl, Stepping, Trial};
+use sph_core::study::stability::{self, CriticalCfl, Trial};
 use sph_core::study::{self, Case, Extent, Outcome};
 use std::path::{Path, PathBuf};
 
@@ -71,24 +71,9 @@ fn measured(case: &Case) -> Result<Outcome, Box<dyn std::error::Error>> {
 }
 
 fn sweep(findings: &mut Findings) -> Result<(), Box<dyn std::error::Error>> {
-    let adaptive: Vec<_> = stability::adaptive_grid()
-        .into_iter()
-        .map(|k| (k, Stepping::Adaptive { duration: 0.2 }))
-        .collect();
-    findings.adaptive = stability::run_trials(&adaptive)?;
-    let fixed: Vec<_> = stability::fixed_grid()
-        .into_iter()
-        .map(|(k, dt)| {
-            let stepping = Stepping::Fixed {
-                dt,
-                duration: 0.05,
-                max_steps: 200,
-            };
-            (k, stepping)
-        })
-        .collect();
-    findings.fixed = stability::run_trials(&fixed)?;
-    findings.critical = stability::critical_cfls(&[1e2, 1e4, 1e6])?;
+    findings.adaptive = stability::run_trials(&stability::adaptive_grid())?;
+    findings.fixed = stability::run_trials(&stability::fixed_grid())?;
+    findings.critical = stability::critical_cfls(&stability::CRITICAL_STIFFNESSES)?;
     Ok(())
 }
 

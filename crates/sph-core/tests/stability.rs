@@ -1,7 +1,8 @@
 //! Stability at the extremes: the tank of `study::stability` over decades of every knob.
 
 use sph_core::study::stability::{
-    Stepping, Trial, Verdict, adaptive_grid, critical_cfls, fixed_grid, run_trials,
+    CRITICAL_STIFFNESSES, Stepping, Trial, Verdict, adaptive_grid, critical_cfls, fixed_grid,
+    run_trials,
 };
 
 fn describe(t: &Trial) -> String {
@@ -12,11 +13,7 @@ fn describe(t: &Trial) -> String {
 /// tension 0–100 × water, with adaptive steps, stays finite, in the tank and gains no energy.
 #[test]
 fn adaptive_steps_are_stable_over_every_decade() {
-    let plan: Vec<_> = adaptive_grid()
-        .into_iter()
-        .map(|k| (k, Stepping::Adaptive { duration: 0.2 }))
-        .collect();
-    let failed: Vec<String> = run_trials(&plan)
+    let failed: Vec<String> = run_trials(&adaptive_grid())
         .unwrap()
         .iter()
         .filter(|t| !matches!(t.verdict, Verdict::Stable { .. }))
@@ -34,19 +31,8 @@ fn adaptive_steps_are_stable_over_every_decade() {
 /// every stiffness decade; the long steps are refused and the short ones run.
 #[test]
 fn fixed_steps_run_stably_or_are_refused() {
-    let plan: Vec<_> = fixed_grid()
-        .into_iter()
-        .map(|(k, dt)| {
-            let stepping = Stepping::Fixed {
-                dt,
-                duration: 0.05,
-                max_steps: 200,
-            };
-            (k, stepping)
-        })
-        .collect();
     let mut failed = Vec::new();
-    for trial in run_trials(&plan).unwrap() {
+    for trial in run_trials(&fixed_grid()).unwrap() {
         println!("{}", describe(&trial));
         let Stepping::Fixed { dt, .. } = trial.stepping else {
             unreachable!("a fixed plan")
@@ -65,7 +51,7 @@ fn fixed_steps_run_stably_or_are_refused() {
 /// stable: the measured critical λ lies above it.
 #[test]
 fn the_critical_cfl_lies_above_what_fixed_steps_are_allowed() {
-    for c in critical_cfls(&[1e2, 1e4, 1e6]).unwrap() {
+    for c in critical_cfls(&CRITICAL_STIFFNESSES).unwrap() {
         println!("{c:?}");
         assert!(c.measured > c.accepted, "{c:?}");
     }

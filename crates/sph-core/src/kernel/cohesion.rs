@@ -7,15 +7,20 @@
 pub struct Cohesion {
     h: f32,
     scale: f32,
+    /// `∫₀ʰ C(r) r⁴ dr`, m², integrated once here rather than on every step.
+    fourth_moment: f64,
 }
 
 impl Cohesion {
     /// The spline for support radius `h` (m).
     pub fn new(h: f32) -> Self {
-        Self {
+        let mut c = Self {
             h,
             scale: 32.0 / (std::f32::consts::PI * h.powi(9)),
-        }
+            fourth_moment: 0.0,
+        };
+        c.fourth_moment = c.integrate_fourth_moment();
+        c
     }
 
     /// `C(r)` for a distance `r` (m).
@@ -34,9 +39,14 @@ impl Cohesion {
         self.scale * shape
     }
 
-    /// `∫₀ʰ C(r) r⁴ dr` in m², by Simpson's rule on 2000 intervals (the spline is a
-    /// polynomial on each half, so this is exact to rounding up to the kink at h/2).
+    /// `∫₀ʰ C(r) r⁴ dr` in m².
     pub fn fourth_moment(&self) -> f64 {
+        self.fourth_moment
+    }
+
+    /// [`Cohesion::fourth_moment`] by Simpson's rule on 2000 intervals (the spline is a
+    /// polynomial on each half, so this is exact to rounding up to the kink at h/2).
+    fn integrate_fourth_moment(&self) -> f64 {
         let n = 2000;
         let step = f64::from(self.h) / n as f64;
         let f = |i: usize| {

@@ -306,17 +306,15 @@ impl Simulation {
         check_all("positions", positions)?;
         check_all("velocities", velocities)?;
         let total = self.len() + positions.len();
-        if total <= self.scene.max_particles {
-            coincident::check_distinct(
-                "positions",
-                &self.positions,
-                positions,
-                self.coincident_distance(),
-            )?;
-        }
         if total > self.scene.max_particles {
             return Err(too_many(total, self.scene.max_particles));
         }
+        coincident::check_distinct(
+            "positions",
+            &self.positions,
+            positions,
+            self.coincident_distance(),
+        )?;
         Ok(self.append(positions, velocities))
     }
 

@@ -142,6 +142,13 @@ fn tank_max() -> Vec3 {
     Vec3::new(SIDE, 2.0 * SIDE, SIDE)
 }
 
+/// Whether every particle is inside the tank.
+fn in_tank(sim: &Simulation) -> bool {
+    sim.positions()
+        .iter()
+        .all(|p| p.cmpge(Vec3::ZERO).all() && p.cmple(tank_max()).all())
+}
+
 /// Total kinetic plus gravitational energy above the floor, plus the cohesion's pair
 /// potential with Akinci's surface tension, J.
 fn energy(sim: &Simulation) -> f64 {
@@ -248,11 +255,7 @@ pub fn run_trial(knobs: Knobs, stepping: Stepping) -> Result<Trial, SphError> {
                     };
                 }
             }
-            let inside = sim
-                .positions()
-                .iter()
-                .all(|p| p.cmpge(Vec3::ZERO).all() && p.cmple(tank_max()).all());
-            if !inside || sim.len() != count {
+            if !in_tank(&sim) || sim.len() != count {
                 break 'run Verdict::Failed {
                     reason: format!("a particle left the tank by t = {} s", sim.time()),
                 };
@@ -286,6 +289,9 @@ pub fn run_trials(plan: &[(Knobs, Stepping)]) -> Result<Vec<Trial>, SphError> {
         .collect()
 }
 
+/// The stiffnesses (m²/s²) the study and the tests measure the critical CFL at.
+pub const CRITICAL_STIFFNESSES: [f32; 3] = [1e2, 1e4, 1e6];
+
 /// [`critical_cfl`] for several stiffnesses at once, each on one thread.
 pub fn critical_cfls(stiffnesses: &[f32]) -> Result<Vec<CriticalCfl>, SphError> {
     stiffnesses
@@ -317,10 +323,10 @@ fn fixed_steps(
     Ok(())
 }
 
-/// The decades swept with adaptive steps, every combination: stiffness 1 to 10⁶ m²/s²,
-/// viscosity 0 to 10³ × water, CFL 0.1 to 1 and surface tension 0 to 100 × water with each
-/// model.
-pub fn adaptive_grid() -> Vec<Knobs> {
+/// The decades swept with adaptive steps for 0.2 s, every combination: stiffness 1 to 10⁶
+/// m²/s², viscosity 0 to 10³ × water, CFL 0.1 to 1 and surface tension 0 to 100 × water with
+/// each model.
+pub fn adaptive_grid() -> Vec<(Knobs, Stepping)> {
     let tensions = [
         (0.0, SurfaceTensionModel::Muller2003),
         (1.0, SurfaceTensionModel::Muller2003),
@@ -333,13 +339,14 @@ pub fn adaptive_grid() -> Vec<Knobs> {
         for viscosity in [0.0, 1.0, 1e3] {
             for cfl in [0.1, 0.4, 1.0] {
                 for (tension, tension_model) in tensions {
-                    grid.push(Knobs {
+                    let knobs = Knobs {
                         stiffness,
                         viscosity,
                         cfl,
                         tension,
                         tension_model,
-                    });
+                    };
+                    grid.push((knobs, Stepping::Adaptive { duration: 0.2 }));
                 }
             }
         }
@@ -347,8 +354,9 @@ pub fn adaptive_grid() -> Vec<Knobs> {
     grid
 }
 
-/// Fixed steps of 10⁻⁶ to 10⁻¹ s for each stiffness decade (water's viscosity, no tension).
-pub fn fixed_grid() -> Vec<(Knobs, f32)> {
+/// Fixed steps of 10⁻⁶ to 10⁻¹ s for each stiffness decade (water's viscosity, no tension),
+/// each run for 0.05 s or 200 steps, whichever comes first.
+pub fn fixed_grid() -> Vec<(Knobs, Stepping)> {
     let mut grid = Vec::new();
     for stiffness in [1.0, 1e2, 1e4, 1e6] {
         for dt in [1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1] {
@@ -359,7 +367,12 @@ pub fn fixed_grid() -> Vec<(Knobs, f32)> {
                 tension: 0.0,
                 tension_model: SurfaceTensionModel::Muller2003,
             };
-            grid.push((knobs, dt));
+            let stepping = Stepping::Fixed {
+                dt,
+                duration: 0.05,
+                max_steps: 200,
+            };
+            grid.push((knobs, stepping));
         }
     }
     grid
@@ -412,11 +425,7 @@ pub fn critical_cfl(stiffness: f32) -> Result<CriticalCfl, SphError> {
                 }
                 Err(e) => return Err(e),
             }
-            let inside = sim
-                .positions()
-                .iter()
-                .all(|p| p.cmpge(Vec3::ZERO).all() && p.cmple(tank_max()).all());
-            if !inside || energy(&sim) > bound {
+            if !in_tank(&sim) || energy(&sim) > bound {
                 return Ok(false);
             }
         }
