@@ -9,7 +9,7 @@ mod study;
 
 use clap::{Parser, Subcommand};
 use run::{RenderMode, Settings};
-use sph_core::Scene;
+use sph_core::{Scene, Simulation};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -36,10 +36,11 @@ enum Command {
     Study(study::Settings),
     /// List the built-in scenes.
     Scenes,
-    /// Load and validate a scene file, printing every problem with its place.
+    /// Load and validate a scene (a file or a built-in name) as a run would, printing every
+    /// problem with its place.
     Check {
-        /// The scene file.
-        scene: PathBuf,
+        /// The scene file, or the name of a built-in scene.
+        scene: String,
     },
 }
 
@@ -82,9 +83,9 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         Command::Check { scene } => {
-            let parsed = Scene::from_path(&scene)?;
-            parsed.validate()?;
-            println!("{}: ok", scene.display());
+            let (name, parsed) = load(Some(&scene))?;
+            Simulation::new(parsed)?;
+            println!("{name}: ok");
         }
     }
     Ok(())

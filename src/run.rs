@@ -5,6 +5,7 @@ use crate::progress;
 use serde::{Deserialize, Serialize};
 use sph_core::Vec3;
 use sph_core::boundary::{Collider, Side};
+use sph_core::scene::validate::{show, show64};
 use sph_core::simulation::Checkpoint;
 use sph_core::{Diagnostics, Scene, Simulation};
 use sph_render::surface::{SurfaceSettings, reconstruct};
@@ -12,17 +13,25 @@ use sph_render::{
     Camera, ColliderMeshes, Colouring, Frame, GifWriter, Gpu, Renderer, Splats, WATER,
     collider_bounds, scene_camera,
 };
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-/// Set by Ctrl-C: the run finishes the frame it is on and closes its files. Where a handler is
-/// already installed, Ctrl-C keeps its usual meaning.
+/// Set by Ctrl-C: the run stops at the end of the substep it is on, writes that state as its
+/// last frame and closes its files. A second Ctrl-C ends the program at once (exit status 130),
+/// as a user who presses it again means. Where a handler is already installed, Ctrl-C keeps its
+/// usual meaning.
 fn interrupt_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let handler = Arc::clone(&flag);
-    let _ = ctrlc::set_handler(move || handler.store(true, Ordering::Relaxed));
+    let _ = ctrlc::set_handler(move || {
+        if handler.swap(true, Ordering::Relaxed) {
+            eprintln!("interrupted twice: stopping without closing the files");
+            std::process::exit(130);
+        }
+    });
     flag
 }
 
@@ -80,13 +89,16 @@ pub struct Settings {
     pub checkpoint_every: usize,
 }
 
-/// What `checkpoint.json` holds: the state after frame `frame` and the diagnostics so far.
+/// What `checkpoint.json` holds: the state after frame `frame`. The frames' diagnostics are
+/// appended to `diagnostics.jsonl` as they are made, one line each, so that a checkpoint costs
+/// the state alone (rewriting every frame's diagnostics made 8,000 frames take 1.37 s of saving
+/// instead of 0.05 s).
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Saved {
     frame: usize,
     fps: f32,
     checkpoint: Checkpoint,
-    diagnostics: Vec<Diagnostics>,
 }
 
 fn save(path: &Path, saved: &Saved) -> Result<(), Error> {
@@ -97,19 +109,76 @@ fn save(path: &Path, saved: &Saved) -> Result<(), Error> {
         .map_err(|e| format!("cannot write {}: {e}", path.display()).into())
 }
 
-fn load(path: &Path, fps: f32) -> Result<Saved, Error> {
-    let text = std::fs::read_to_string(path)
+/// The checkpoint of a run in `--out`, checked against the scene and settings it is resumed
+/// with: the same scene (by hash), the same `--fps`, and a frame that matches its time.
+fn load(path: &Path, fps: f32, scene: &Scene) -> Result<Saved, Error> {
+    let text = sph_core::scene::read_bounded(path)
         .map_err(|e| format!("--resume: cannot read {}: {e}", path.display()))?;
-    let saved: Saved = serde_json::from_str(&text)
-        .map_err(|e| format!("--resume: {} is not a checkpoint: {e}", path.display()))?;
+    let saved: Saved = serde_json::from_str(&text).map_err(|e| {
+        format!(
+            "--resume: {} is not a checkpoint: {}",
+            path.display(),
+            sph_core::scene::bounded_message(&e.to_string())
+        )
+    })?;
+    if saved.checkpoint.scene_hash() != scene.hash() {
+        return Err(format!(
+            "--resume: {} holds a run of another scene ({}; this one is {}): resume with the \
+             scene and --max-particles the run was started with, or start afresh in another \
+             --out",
+            path.display(),
+            saved.checkpoint.scene_hash(),
+            scene.hash()
+        )
+        .into());
+    }
     if saved.fps != fps {
         return Err(format!(
-            "--resume: the run was made at --fps {}, not {fps}; frames would not line up",
-            saved.fps
+            "--resume: the run was made at --fps {}, not {}; frames would not line up",
+            show(saved.fps),
+            show(fps)
+        )
+        .into());
+    }
+    let frame_time = saved.frame as f64 / f64::from(fps);
+    if (frame_time - saved.checkpoint.time()).abs() > 1e-6 * frame_time.max(1.0) {
+        return Err(format!(
+            "--resume: {} says frame {} (t = {} s at --fps {}) but holds the state at t = {} s",
+            path.display(),
+            saved.frame,
+            show64(frame_time),
+            show(fps),
+            show64(saved.checkpoint.time())
         )
         .into());
     }
     Ok(saved)
+}
+
+/// The diagnostics of frames `0..=frame` from `diagnostics.jsonl`, and the file cut back to
+/// them (a run interrupted after a checkpoint wrote lines for frames it will make again).
+fn resume_diagnostics(path: &Path, frame: usize) -> Result<Vec<Diagnostics>, Error> {
+    let text = sph_core::scene::read_bounded(path)
+        .map_err(|e| format!("--resume: cannot read {}: {e}", path.display()))?;
+    let lines: Vec<&str> = text.lines().take(frame + 1).collect();
+    if lines.len() != frame + 1 {
+        return Err(format!(
+            "--resume: {} holds {} frames' diagnostics, the checkpoint needs {}",
+            path.display(),
+            lines.len(),
+            frame + 1
+        )
+        .into());
+    }
+    let diagnostics = lines
+        .iter()
+        .map(|l| serde_json::from_str(l))
+        .collect::<Result<Vec<Diagnostics>, _>>()
+        .map_err(|e| format!("--resume: {} is damaged: {e}", path.display()))?;
+    let mut kept = lines.join("\n");
+    kept.push('\n');
+    std::fs::write(path, kept).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(diagnostics)
 }
 
 #[derive(Serialize)]
@@ -129,12 +198,12 @@ type Error = Box<dyn std::error::Error>;
 /// Checks the settings that clap cannot.
 fn validate(s: &Settings) -> Result<(), Error> {
     if !(s.fps.is_finite() && s.fps > 0.0 && s.fps <= 1000.0) {
-        return Err(format!("--fps must be in (0, 1000], got {}", s.fps).into());
+        return Err(format!("--fps must be in (0, 1000], got {}", show(s.fps)).into());
     }
-    if !(s.duration.is_finite() && s.duration >= 0.0) {
+    if !(s.duration.is_finite() && (0.0..=1e6).contains(&s.duration)) {
         return Err(format!(
-            "--duration must be a finite number ≥ 0 s, got {}",
-            s.duration
+            "--duration must be a finite number in [0, 10⁶] s, got {}",
+            show(s.duration)
         )
         .into());
     }
@@ -242,6 +311,7 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
     let frames_dir = settings.out.join("frames");
     let particles_dir = settings.out.join("particles");
     for (dir, wanted) in [
+        (&settings.out, true),
         (&frames_dir, settings.render != RenderMode::None),
         (&particles_dir, settings.export != Export::None),
     ] {
@@ -253,34 +323,58 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
     let start = Instant::now();
     let frame_png = |k: usize| frames_dir.join(format!("frame_{k:05}.png"));
     let checkpoint_path = settings.out.join("checkpoint.json");
+    let diagnostics_path = settings.out.join("diagnostics.jsonl");
+    let saved = match settings.resume {
+        true => Some(load(&checkpoint_path, settings.fps, &scene)?),
+        false => None,
+    };
     // The camera is the one the run started with, resumed or not.
     let initial = Simulation::new(scene)?;
     let mut painter = match settings.render {
         RenderMode::None => None,
         _ => Some(Painter::new(settings, &initial)?),
     };
-    let (mut sim, first, mut diagnostics) = if settings.resume {
-        let saved = load(&checkpoint_path, settings.fps)?;
-        if let Some(p) = painter.as_mut() {
-            p.replay((0..=saved.frame).map(frame_png))?;
+    let (mut sim, first, mut diagnostics) = match saved {
+        Some(saved) => {
+            let diagnostics = resume_diagnostics(&diagnostics_path, saved.frame)?;
+            if let Some(p) = painter.as_mut() {
+                p.replay((0..=saved.frame).map(frame_png))?;
+            }
+            let sim = Simulation::from_checkpoint(saved.checkpoint)?;
+            (sim, saved.frame + 1, diagnostics)
         }
-        let sim = Simulation::from_checkpoint(saved.checkpoint)?;
-        (sim, saved.frame + 1, saved.diagnostics)
-    } else {
-        (initial, 0, Vec::new())
+        None => {
+            std::fs::write(&diagnostics_path, "")
+                .map_err(|e| format!("cannot write {}: {e}", diagnostics_path.display()))?;
+            (initial, 0, Vec::new())
+        }
     };
+    let mut diagnostics_file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&diagnostics_path)
+        .map_err(|e| format!("cannot write {}: {e}", diagnostics_path.display()))?;
     let frames = (f64::from(settings.duration) * f64::from(settings.fps)).round() as usize;
     let bar = progress::bar(frames as u64 + 1, settings.quiet);
     bar.set_position(first as u64);
     let mut interrupted = false;
     let every = settings.checkpoint_every.max(1);
+    // The last frame's state until it is saved: a Ctrl-C between frames saves it, so that a
+    // resumed run loses nothing (a copy of the particles per frame, far below a frame's steps).
+    let mut unsaved: Option<Saved> = None;
     for k in first..=frames {
         if stop.load(Ordering::Relaxed) {
             interrupted = true;
             break;
         }
         if k > 0 {
-            sim.advance_to(k as f64 / f64::from(settings.fps))?;
+            let target = k as f64 / f64::from(settings.fps);
+            sim.advance_to_while(target, || !stop.load(Ordering::Relaxed))?;
+            if sim.time() < target {
+                // Ctrl-C between substeps: this state is not a frame's, so it is neither drawn
+                // nor saved; the last frame's is.
+                interrupted = true;
+                break;
+            }
         }
         if let Some(p) = painter.as_mut() {
             p.paint(&sim, &frame_png(k))?;
@@ -293,17 +387,28 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         }
         diagnostics.push(*sim.diagnostics());
+        writeln!(
+            diagnostics_file,
+            "{}",
+            serde_json::to_string(sim.diagnostics())?
+        )
+        .map_err(|e| format!("cannot write {}: {e}", diagnostics_path.display()))?;
+        let saved = Saved {
+            frame: k,
+            fps: settings.fps,
+            checkpoint: sim.checkpoint(),
+        };
         if k % every == 0 || k == frames || stop.load(Ordering::Relaxed) {
-            let saved = Saved {
-                frame: k,
-                fps: settings.fps,
-                checkpoint: sim.checkpoint(),
-                diagnostics: diagnostics.clone(),
-            };
             save(&checkpoint_path, &saved)?;
+            unsaved = None;
+        } else {
+            unsaved = Some(saved);
         }
         bar.set_message(format!("t = {:.3} s, {} particles", sim.time(), sim.len()));
         bar.inc(1);
+    }
+    if let Some(saved) = unsaved.filter(|_| interrupted) {
+        save(&checkpoint_path, &saved)?;
     }
     bar.finish_and_clear();
     let adapter = painter.as_ref().map(|p| p.renderer.gpu().describe());

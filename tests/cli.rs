@@ -156,9 +156,36 @@ fn every_builtin_scene_runs_and_writes_frames_a_gif_and_a_summary() {
 fn a_run_without_images_needs_no_adapter_and_caps_particles() {
     let out = scratch("none");
     let o = out.to_str().unwrap();
-    let result = sphfluid(&[
+    // The cap counts boundary particles too: the glass and its room take far more than 50.
+    let refused = sphfluid(&["check", "pour_glass"]);
+    assert!(refused.status.success());
+    let capped = sphfluid(&[
         "run",
         "pour_glass",
+        "--out",
+        o,
+        "--render",
+        "none",
+        "--max-particles",
+        "50",
+    ]);
+    let message = String::from_utf8_lossy(&capped.stderr);
+    assert!(
+        !capped.status.success() && message.contains("boundary particles"),
+        "{message}"
+    );
+    let scene = out.join("pour_glass_collide.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "boundary = \"collide\"\n{}",
+            include_str!("../scenes/pour_glass.toml")
+        ),
+    )
+    .unwrap();
+    let result = sphfluid(&[
+        "run",
+        scene.to_str().unwrap(),
         "--out",
         o,
         "--duration",

@@ -12,7 +12,7 @@ fn dam_break_keeps_every_particle_in_the_tank_for_five_seconds() {
     let n = sim.len();
     let a = 0.05715f32;
     let tank = Vec3::new(8.0 * a, 3.0 * a, depth);
-    let r = sim.resolution().radius;
+    let r = sim.wall_standoff();
     let mut front_max = 0.0f32;
     let mut peak_energy = 0.0f64;
     for frame in 0..100 {
@@ -20,7 +20,7 @@ fn dam_break_keeps_every_particle_in_the_tank_for_five_seconds() {
         assert_eq!(d.particles, n, "frame {frame}: particles lost");
         assert_eq!(d.removed, 0, "frame {frame}: the kill box caught particles");
         for p in sim.positions() {
-            let inside = p.cmpge(Vec3::splat(r * 0.999)).all() && p.cmple(tank - r * 0.999).all();
+            let inside = p.cmpge(Vec3::splat(r)).all() && p.cmple(tank - r).all();
             assert!(
                 inside,
                 "t = {:.2} s: particle at {p} outside the tank",

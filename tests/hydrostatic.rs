@@ -90,7 +90,7 @@ fn settle_scene(scene: Scene, seconds: f64) -> Settled {
 /// No particle centre closer than a quarter of the spacing to a wall of the tank (the projection
 /// keeps it at half a radius with boundary particles, a radius without).
 fn in_tank(sim: &Simulation) -> bool {
-    let margin = 0.24 * sim.resolution().spacing;
+    let margin = sim.wall_standoff();
     sim.positions().iter().all(|p| {
         p.x >= margin
             && p.z >= margin
@@ -202,14 +202,11 @@ fn hydrostatic_fluid_never_leaves_the_tank() {
         0.1,
     );
     let mut sim = Simulation::new(scene).unwrap();
-    let r = sim.resolution().radius;
+    let r = sim.wall_standoff();
     for _ in 0..20 {
         sim.advance(0.05).unwrap();
-        let inside = |p: &Vec3| {
-            p.cmpge(Vec3::splat(r * 0.999)).all()
-                && p.x <= WIDTH - r * 0.999
-                && p.z <= WIDTH - r * 0.999
-        };
+        let inside =
+            |p: &Vec3| p.cmpge(Vec3::splat(r)).all() && p.x <= WIDTH - r && p.z <= WIDTH - r;
         assert!(sim.positions().iter().all(inside));
     }
 }

@@ -85,6 +85,37 @@ pub enum SphError {
         /// The stable id of the first particle found non-finite.
         id: u32,
     },
+    /// `advance` needed a step shorter than `time.min_dt`; the simulation stays at the end of
+    /// its last substep.
+    #[error(
+        "at t = {time} s the {limit} limit allows only {dt:e} s steps, below time.min_dt = \
+         {min_dt:e} s: the flow has become faster or stiffer than this resolution can follow \
+         (the simulation stays at t = {time} s; lower time.min_dt to go on anyway)"
+    )]
+    StepTooShort {
+        /// Simulated time reached, s.
+        time: f64,
+        /// The step the limit allowed, s.
+        dt: f32,
+        /// The limit that set it.
+        limit: TimeStepLimit,
+        /// `time.min_dt`, s.
+        min_dt: f32,
+    },
+    /// `advance` took `time.max_substeps` substeps without reaching its target; the simulation
+    /// stays at the end of the last one, ready to go on.
+    #[error(
+        "advance stopped after {substeps} substeps (time.max_substeps) at t = {time} s, short of \
+         its target {target} s: advance in shorter calls, or raise time.max_substeps"
+    )]
+    TooManySubsteps {
+        /// Substeps taken.
+        substeps: u32,
+        /// Simulated time reached, s.
+        time: f64,
+        /// The time asked for, s.
+        target: f64,
+    },
     /// An argument of a method call was out of range.
     #[error("invalid argument `{name}`: {reason}")]
     InvalidArgument {

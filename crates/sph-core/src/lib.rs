@@ -23,6 +23,7 @@ pub mod error;
 pub mod forces;
 pub mod kernel;
 pub mod math;
+pub mod memory;
 pub mod neighbour;
 pub mod pressure;
 pub mod scene;

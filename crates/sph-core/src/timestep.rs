@@ -48,17 +48,29 @@ impl fmt::Display for TimeStepLimit {
     }
 }
 
+/// The largest acoustic CFL factor a state equation may step with. With the default kernel
+/// and boundary particles the largest stable λ measured on the resting tank of
+/// `study::stability` is 0.82–1.07 over k = 10²–10⁶ m²/s²; λ = 1 gained up to 3 % of MgH/2.
+pub const MAX_ACOUSTIC_CFL: f32 = 0.8;
+
 /// How time steps are chosen and checked.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TimeStepping {
-    /// The CFL factor `λ` of the acoustic (or, for DFSPH, velocity) limit, in (0, 1]; 0.4 by
-    /// default.
+    /// The CFL factor `λ` of the acoustic limit, in (0, [`MAX_ACOUSTIC_CFL`]], or for DFSPH of
+    /// the velocity limit, in (0, 1]; 0.4 by default.
     pub cfl: f32,
     /// The largest step `advance` takes, in seconds.
     pub max_dt: f32,
     /// A fixed step may exceed a limit by at most this factor (≥ 1) before it is refused.
     pub fixed_dt_tolerance: f32,
+    /// The shortest step `advance` may take, s: a flow that needs shorter steps (a pressure,
+    /// speed or force beyond what the resolution can follow) stops it with an error rather
+    /// than let it crawl. 10⁻⁷ s by default.
+    pub min_dt: f32,
+    /// The most substeps one call of `advance` may take (10⁵ by default), so that every call
+    /// returns in bounded time; a longer stretch takes several calls.
+    pub max_substeps: u32,
 }
 
 impl Default for TimeStepping {
@@ -67,6 +79,8 @@ impl Default for TimeStepping {
             cfl: 0.4,
             max_dt: 0.01,
             fixed_dt_tolerance: 2.0,
+            min_dt: 1e-7,
+            max_substeps: 100_000,
         }
     }
 }
@@ -81,6 +95,16 @@ impl TimeStepping {
             1.0,
             100.0,
         );
+        p.in_range("time.min_dt", self.min_dt, 1e-12, self.max_dt.max(1e-12));
+        if !(1..=1_000_000_000).contains(&self.max_substeps) {
+            p.push(
+                "time.max_substeps",
+                format!(
+                    "must be a whole number from 1 to 10⁹, got {}",
+                    self.max_substeps
+                ),
+            );
+        }
     }
 }
 

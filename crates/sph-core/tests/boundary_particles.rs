@@ -172,13 +172,16 @@ fn a_moving_ball_pushes_the_water_and_feels_its_drag() {
         PressureModel::Dfsph(Dfsph::default()),
     );
     scene.time.max_dt = 0.005;
+    // Fluid may not start inside an obstacle: the ball starts above the water, is put into it
+    // (a kinematic collider may be moved anywhere), the water makes room, then it sweeps +x.
     scene.colliders.push(Collider::new(
         Shape::Ball { radius: 0.05 },
-        Vec3::new(0.08, 0.1, 0.15),
+        Vec3::new(0.08, 0.32, 0.15),
         Side::Obstacle,
     ));
     let mut sim = Simulation::new(scene).unwrap();
-    // The ball starts in the water: let the water make room, then sweep it along +x.
+    sim.set_collider_pose(1, Vec3::new(0.08, 0.1, 0.15), Vec3::ZERO)
+        .unwrap();
     sim.advance(0.1).unwrap();
     let speed = Vec3::new(0.5, 0.0, 0.0);
     sim.set_collider_velocity(1, speed, Vec3::ZERO).unwrap();

@@ -129,11 +129,14 @@ fn one_particle_and_none_step_like_any_other_scene() {
 
 /// All particles at one point: refused, naming the argument, and nothing changes. The same
 /// 216 particles packed into a cube a tenth of a spacing wide (density ~10³ ρ₀ by the kernel
-/// sum) blow apart but stay finite and inside the tank.
+/// sum) blow apart but stay finite and inside the tank, once `time.min_dt` lets the steps
+/// follow them (with the default, `advance` may stop, naming the limit, at a valid state).
 #[test]
 fn particles_at_one_point_are_refused_and_a_crushed_cube_stays_in_the_tank() {
     for (case, pressure, boundary) in solvers() {
-        let mut sim = Simulation::new(tank_scene(pressure, boundary, vec![])).unwrap();
+        let mut scene = tank_scene(pressure, boundary, vec![]);
+        scene.time.min_dt = 1e-12;
+        let mut sim = Simulation::new(scene).unwrap();
         let centre = Vec3::splat(0.5 * TANK);
         let refused = sim.add_particles(&[centre; 200], &[Vec3::ZERO; 200]);
         let message = refused.expect_err(case).to_string();

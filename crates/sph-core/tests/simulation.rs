@@ -1,6 +1,6 @@
 //! Physical and numerical properties of the solver on small scenes.
 
-use sph_core::boundary::{Collider, Shape, Side, glass_mesh};
+use sph_core::boundary::{BoundaryModel, Collider, Shape, Side, glass_mesh};
 use sph_core::forces::{Interaction, SurfaceTension, Viscosity};
 use sph_core::kernel::{DensityKernel, SmoothingKernel};
 use sph_core::pressure::{PressureForce, PressureModel, Tait};
@@ -66,41 +66,50 @@ fn symmetric_pressure_and_viscosity_conserve_momentum() {
 
 #[test]
 fn lattice_interior_has_rest_density() {
-    let mut scene = free_scene(PressureForce::Monaghan1992);
-    scene.blocks = vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.12))];
-    let mut sim = Simulation::new(scene.clone()).unwrap();
-    sim.step(1e-6).unwrap();
-    let h = sim.resolution().support_radius;
-    let interior = |p: &Vec3| p.cmpgt(Vec3::splat(h)).all() && p.cmplt(Vec3::splat(0.12 - h)).all();
-    let rho0 = 1000.0;
-    let worst = |sim: &Simulation| {
-        sim.positions()
-            .iter()
-            .zip(sim.densities())
-            .filter(|(p, _)| interior(p))
-            .map(|(_, &r)| ((r - rho0) / rho0).abs())
-            .fold(0.0f32, f32::max)
-    };
-    // The default mass is calibrated on the lattice: only f32 rounding remains.
-    assert!(
-        worst(&sim) < 1e-5,
-        "calibrated mass: worst interior error {}",
-        worst(&sim)
-    );
-
-    // The textbook mass ρ₀d³ is within 1 % for h = 2d (the lattice sum approximates ∫W = 1).
-    scene.fluid.mass = Some(rho0 * 0.01f32.powi(3));
-    let mut sim = Simulation::new(scene).unwrap();
-    sim.step(1e-6).unwrap();
-    assert!(
-        worst(&sim) < 0.01,
-        "mass ρ₀d³: worst interior error {}",
-        worst(&sim)
-    );
+    // The textbook mass ρ₀d³ is off by how far the kernel's lattice sum at h = 2d is from
+    // ∫W = 1 (measured: poly6 0.98 %, the cubic spline 0.003 %, Wendland C2 3.4 %).
+    for (kernel, textbook) in [
+        (SmoothingKernel::Poly6, 0.01),
+        (SmoothingKernel::CubicSpline, 0.001),
+        (SmoothingKernel::WendlandC2, 0.04),
+    ] {
+        let mut scene = free_scene(PressureForce::Monaghan1992);
+        scene.fluid.kernel = Some(kernel);
+        scene.blocks = vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.12))];
+        let mut sim = Simulation::new(scene.clone()).unwrap();
+        sim.step(1e-6).unwrap();
+        let h = sim.resolution().support_radius;
+        let interior =
+            |p: &Vec3| p.cmpgt(Vec3::splat(h)).all() && p.cmplt(Vec3::splat(0.12 - h)).all();
+        let rho0 = 1000.0;
+        let worst = |sim: &Simulation| {
+            sim.positions()
+                .iter()
+                .zip(sim.densities())
+                .filter(|(p, _)| interior(p))
+                .map(|(_, &r)| ((r - rho0) / rho0).abs())
+                .fold(0.0f32, f32::max)
+        };
+        // The default mass is calibrated on the lattice: only f32 rounding remains.
+        assert!(
+            worst(&sim) < 1e-5,
+            "{kernel:?}, calibrated mass: worst interior error {}",
+            worst(&sim)
+        );
+        scene.fluid.mass = Some(rho0 * 0.01f32.powi(3));
+        let mut sim = Simulation::new(scene).unwrap();
+        sim.step(1e-6).unwrap();
+        println!("{kernel:?}: mass ρ₀d³ gives {:.4} %", 100.0 * worst(&sim));
+        assert!(
+            worst(&sim) < textbook,
+            "{kernel:?}, mass ρ₀d³: worst interior error {}",
+            worst(&sim)
+        );
+    }
     let poly6 = DensityKernel::new(SmoothingKernel::Poly6, 0.02);
-    let calibrated = lattice_mass(rho0, 0.01, &poly6);
+    let calibrated = lattice_mass(1000.0, 0.01, &poly6);
     assert!(
-        (calibrated / (rho0 * 1e-6) - 1.0).abs() < 0.01,
+        (calibrated / (1000.0 * 1e-6) - 1.0).abs() < 0.01,
         "calibrated mass {calibrated}"
     );
 }
@@ -305,35 +314,44 @@ fn interaction_point_attracts_and_repels() {
 
 #[test]
 fn moving_wall_pushes_fluid() {
-    let mut scene = free_scene(PressureForce::Monaghan1992);
-    scene.blocks = vec![Block::cuboid(Vec3::new(0.0, 0.0, 0.0), Vec3::splat(0.05))];
-    let mut paddle = Collider::new(
-        Shape::Cuboid {
-            half_extents: Vec3::new(0.01, 0.1, 0.1),
-        },
-        Vec3::new(-0.0101, 0.025, 0.025),
-        Side::Obstacle,
-    );
-    paddle.velocity = Vec3::new(0.5, 0.0, 0.0);
-    scene.colliders = vec![paddle];
-    let mut sim = Simulation::new(scene).unwrap();
-    sim.advance(0.04).unwrap();
-    let paddle_face = sim.collider_pose(0).unwrap().translation.x + 0.01;
-    assert!(
-        (paddle_face - 0.02).abs() < 1e-3,
-        "paddle face at {paddle_face}"
-    );
-    let r = sim.resolution().radius;
-    let min_x = sim
-        .positions()
-        .iter()
-        .map(|p| p.x)
-        .fold(f32::INFINITY, f32::min);
-    assert!(
-        min_x >= paddle_face + r * 0.999,
-        "particle at {min_x} behind the paddle face {paddle_face}"
-    );
-    assert!(sim.velocities().iter().map(|v| v.x).sum::<f32>() > 0.0);
+    // How close each boundary model lets a particle's centre come to a wall, in spacings: the
+    // projection holds it half a spacing off, or a quarter behind boundary particles, less what
+    // parting two particles it brought together may take back (a hundredth).
+    for (boundary, standoff) in [
+        (BoundaryModel::Collide, 0.49),
+        (BoundaryModel::Particles, 0.24),
+    ] {
+        let mut scene = free_scene(PressureForce::Monaghan1992);
+        scene.blocks = vec![Block::cuboid(Vec3::new(0.0, 0.0, 0.0), Vec3::splat(0.05))];
+        scene.boundary = boundary;
+        let mut paddle = Collider::new(
+            Shape::Cuboid {
+                half_extents: Vec3::new(0.01, 0.1, 0.1),
+            },
+            Vec3::new(-0.0101, 0.025, 0.025),
+            Side::Obstacle,
+        );
+        paddle.velocity = Vec3::new(0.5, 0.0, 0.0);
+        scene.colliders = vec![paddle];
+        let mut sim = Simulation::new(scene).unwrap();
+        sim.advance(0.04).unwrap();
+        let paddle_face = sim.collider_pose(0).unwrap().translation.x + 0.01;
+        assert!(
+            (paddle_face - 0.02).abs() < 1e-3,
+            "paddle face at {paddle_face}"
+        );
+        let d = sim.resolution().spacing;
+        let min_x = sim
+            .positions()
+            .iter()
+            .map(|p| p.x)
+            .fold(f32::INFINITY, f32::min);
+        assert!(
+            min_x >= paddle_face + standoff * d,
+            "{boundary:?}: particle at {min_x} behind the paddle face {paddle_face}"
+        );
+        assert!(sim.velocities().iter().map(|v| v.x).sum::<f32>() > 0.0);
+    }
 }
 
 #[test]
@@ -350,6 +368,8 @@ fn glass_mesh_keeps_water_inside_its_walls() {
     }
 }
 
+/// A ball of water dropped into a glass: it splashes, and may throw drops over the rim, but no
+/// particle ever ends a step inside the glass's wall or floor (a leak goes through them).
 fn water_stays_in_the_glass(glass: Shape) {
     let scene = Scene {
         fluid: Fluid {
@@ -369,13 +389,19 @@ fn water_stays_in_the_glass(glass: Shape) {
         ..Scene::default()
     };
     let mut sim = Simulation::new(scene).unwrap();
-    sim.advance(0.3).unwrap();
-    for p in sim.positions() {
-        let radial = (p.x * p.x + p.z * p.z).sqrt();
-        assert!(
-            radial < 0.05 - 0.006 && p.y > 0.006,
-            "particle at {p} escaped into or through the glass"
-        );
+    let (outer, height, wall) = (0.05, 0.1, 0.006);
+    for _ in 0..30 {
+        sim.advance(0.01).unwrap();
+        for p in sim.positions() {
+            let radial = (p.x * p.x + p.z * p.z).sqrt();
+            let in_wall = radial > outer - wall && radial < outer && p.y > 0.0 && p.y < height;
+            let in_floor = radial < outer && p.y > 0.0 && p.y < wall;
+            assert!(
+                !(in_wall || in_floor),
+                "particle at {p} inside the glass at t = {}",
+                sim.time()
+            );
+        }
     }
 }
 

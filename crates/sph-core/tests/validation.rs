@@ -268,9 +268,11 @@ fn zero_and_one_particle_scenes_run() {
         .unwrap();
     sim.advance(0.5).unwrap();
     let p = sim.positions()[0];
+    // Alone it has no pressure to hold it off the boundary particles: it rests where the
+    // projection keeps it, half its radius above the floor.
     let r = sim.resolution().radius;
     assert!(
-        p.is_finite() && (p.y - r).abs() < 1e-4,
+        p.is_finite() && (p.y - 0.5 * r).abs() < 1e-4,
         "a lone particle rests on the floor, got {p}"
     );
 }

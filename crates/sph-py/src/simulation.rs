@@ -18,6 +18,59 @@ use std::sync::{Mutex, MutexGuard};
 #[pyclass(name = "Simulation", module = "sphfluid._sphfluid", frozen)]
 pub(crate) struct PySimulation {
     sim: Mutex<Simulation>,
+    /// What `len()` and `repr()` show, as of the end of the last call that held the
+    /// simulation: they answer while another thread steps it, instead of raising "busy".
+    summary: Mutex<Summary>,
+}
+
+/// The state after the last call, kept apart from the simulation (its lock is held only to
+/// copy it, never during a step).
+#[derive(Clone, Copy, Default)]
+struct Summary {
+    particles: usize,
+    time: f64,
+    steps: u64,
+    dt: f32,
+    max_speed: f32,
+}
+
+impl Summary {
+    fn of(sim: &Simulation) -> Self {
+        let d = sim.diagnostics();
+        Self {
+            particles: sim.len(),
+            time: sim.time(),
+            steps: d.steps,
+            dt: d.dt,
+            max_speed: d.max_speed,
+        }
+    }
+}
+
+/// The simulation, held by one call; the summary is brought up to date when the call lets go.
+pub(crate) struct Held<'a> {
+    sim: MutexGuard<'a, Simulation>,
+    summary: &'a Mutex<Summary>,
+}
+
+impl std::ops::Deref for Held<'_> {
+    type Target = Simulation;
+    fn deref(&self) -> &Simulation {
+        &self.sim
+    }
+}
+
+impl std::ops::DerefMut for Held<'_> {
+    fn deref_mut(&mut self) -> &mut Simulation {
+        &mut self.sim
+    }
+}
+
+impl Drop for Held<'_> {
+    fn drop(&mut self) {
+        let now = Summary::of(&self.sim);
+        *self.summary.lock().unwrap_or_else(|e| e.into_inner()) = now;
+    }
 }
 
 /// Triples go to Python as tuples.
@@ -66,10 +119,18 @@ fn collider_index(py: Python<'_>, sim: &Simulation, index: i64) -> PyResult<usiz
 
 impl PySimulation {
     /// The simulation, or `SimulationError` if another thread holds it.
-    pub(crate) fn lock(&self, py: Python<'_>) -> PyResult<MutexGuard<'_, Simulation>> {
+    pub(crate) fn lock(&self, py: Python<'_>) -> PyResult<Held<'_>> {
         let busy = "the simulation is busy in another thread (stepping or drawing it); call \
                     again when that call has returned";
-        try_lock(py, &self.sim, "SimulationError", busy)
+        let sim = try_lock(py, &self.sim, "SimulationError", busy)?;
+        Ok(Held {
+            sim,
+            summary: &self.summary,
+        })
+    }
+
+    fn summary(&self) -> Summary {
+        *self.summary.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Runs `f` on the simulation with the GIL released.
@@ -112,6 +173,7 @@ impl PySimulation {
         let scene = scene_of(py, scene)?;
         let sim = py.detach(|| Simulation::new(scene)).or_raise(py)?;
         Ok(Self {
+            summary: Mutex::new(Summary::of(&sim)),
             sim: Mutex::new(sim),
         })
     }
@@ -142,14 +204,15 @@ impl PySimulation {
         self.advance_interruptibly(py, time)
     }
 
-    /// Simulated time in seconds.
+    /// Simulated time in seconds (while another thread steps the simulation, the time its
+    /// call started from).
     #[getter]
-    fn time(&self, py: Python<'_>) -> PyResult<f64> {
-        Ok(self.lock(py)?.time())
+    fn time(&self) -> f64 {
+        self.summary().time
     }
 
-    fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
-        Ok(self.lock(py)?.len())
+    fn __len__(&self) -> usize {
+        self.summary().particles
     }
 
     /// A copy of the scene being simulated.
@@ -375,16 +438,11 @@ impl PySimulation {
         sim.set_collider_velocity(i, l, a).or_raise(py)
     }
 
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let sim = self.lock(py)?;
-        let d = sim.diagnostics();
-        Ok(format!(
+    fn __repr__(&self) -> String {
+        let s = self.summary();
+        format!(
             "Simulation(particles={}, time={:.6} s, steps={}, dt={:.3e} s, max_speed={:.3} m/s)",
-            sim.len(),
-            sim.time(),
-            d.steps,
-            d.dt,
-            d.max_speed
-        ))
+            s.particles, s.time, s.steps, s.dt, s.max_speed
+        )
     }
 }

@@ -76,6 +76,10 @@ impl Boundary {
         self.colliders.len()
     }
 
+    pub fn side(&self, i: usize) -> Side {
+        self.colliders[i].side
+    }
+
     pub fn pose(&self, i: usize) -> Pose {
         self.colliders[i].pose
     }
@@ -112,14 +116,39 @@ impl Boundary {
         }
     }
 
+    /// The first collider, at its current pose, that `x` (m) lies on the wrong side of by more
+    /// than `tolerance` (m): outside a container, or inside an obstacle.
+    pub fn wrong_side(&self, x: Vec3, tolerance: f32) -> Option<usize> {
+        self.colliders.iter().position(|c| {
+            let local = c.pose.inverse_transform_point(x);
+            let projection = c.shape.project_local_point(local, false);
+            let beyond = (local - projection.point).length() > tolerance;
+            beyond
+                && match c.side {
+                    Side::Container => !projection.is_inside,
+                    Side::Obstacle => projection.is_inside,
+                }
+        })
+    }
+
     /// Moves a particle of `radius` (m) at `x` with velocity `v` out of every collider it
-    /// penetrates, at collider poses `poses`. `search` (m) bounds mesh queries: a particle moves
-    /// less than the support radius per step, so no contact lies further away.
+    /// penetrates, at collider poses `poses`; returns whether it touched any. `search` (m)
+    /// bounds mesh queries: a particle moves less than the support radius per step, so no
+    /// contact lies further away.
     #[inline]
-    pub fn resolve(&self, poses: &[Pose], radius: f32, search: f32, x: &mut Vec3, v: &mut Vec3) {
+    pub fn resolve(
+        &self,
+        poses: &[Pose],
+        radius: f32,
+        search: f32,
+        x: &mut Vec3,
+        v: &mut Vec3,
+    ) -> bool {
+        let mut touched = false;
         for (c, pose) in self.colliders.iter().zip(poses) {
-            c.resolve(pose, radius, search, x, v);
+            touched |= c.resolve(pose, radius, search, x, v);
         }
+        touched
     }
 }
 
@@ -129,12 +158,15 @@ const ROUNDS: usize = 3;
 
 impl Active {
     #[inline]
-    fn resolve(&self, pose: &Pose, radius: f32, search: f32, x: &mut Vec3, v: &mut Vec3) {
+    fn resolve(&self, pose: &Pose, radius: f32, search: f32, x: &mut Vec3, v: &mut Vec3) -> bool {
+        let mut touched = false;
         for _ in 0..ROUNDS {
             if !self.resolve_once(pose, radius, search, x, v) {
                 break;
             }
+            touched = true;
         }
+        touched
     }
 
     /// One projection; returns whether the particle was in contact.

@@ -32,7 +32,8 @@ pub(crate) struct BoundarySamples {
 }
 
 impl BoundarySamples {
-    /// Samples every collider at spacing `d` (m) and weights the samples for rest density `rho0`.
+    /// Samples every collider for a fluid of spacing `d` (m) and weights the samples for rest
+    /// density `rho0`.
     pub fn new(
         colliders: &[Collider],
         d: f32,
@@ -43,16 +44,25 @@ impl BoundarySamples {
         let mut samples = Self::default();
         let depth = wall_offset(kernel, d);
         for (c, collider) in colliders.iter().enumerate() {
-            let round = (std::f32::consts::TAU * collider.shape.roundness_radius() / d)
+            let round = (std::f32::consts::TAU * collider.shape.roundness_radius()
+                / (SAMPLE_FRACTION * d))
                 .ceil()
                 .clamp(16.0, 1024.0) as u32;
             let (vertices, triangles) = collider.shape.surface_mesh(round).map_err(|e| (c, e))?;
+            // Behind a thin wall's face lies its other face: the samples of both faces meet at
+            // its middle rather than cross to the far side, where they would add density to the
+            // fluid there twice over and push it off (a glass 1 d thick flung water over its
+            // rim at 4 m/s).
+            let depth = depth.min(0.5 * collider.shape.thickness());
             let behind = match collider.side {
                 Side::Container => depth,
                 Side::Obstacle => -depth,
             };
             let (vertices, triangles) = offset_surface(&vertices, &triangles, behind);
-            let points = sample_surface(&vertices, &triangles, d);
+            let mut points = sample_surface(&vertices, &triangles, SAMPLE_FRACTION * d);
+            if collider.shape.bounded_query() {
+                keep_behind_surface(collider, depth, &mut points).map_err(|e| (c, e))?;
+            }
             let psi = volumes(&points, kernel, h).map(|v| rho0 * v);
             samples.psi.extend(psi);
             samples
@@ -212,31 +222,63 @@ fn sample_interior(a: Vec3, b: Vec3, c: Vec3, d: f32, kept: &mut Thinned) {
     }
 }
 
-/// How far behind a flat wall (m) a layer of samples at spacing `d` (m) weighted by Akinci's
-/// `Ψ` adds exactly the density that the missing half of a lattice of spacing `d` would to a
-/// particle at `d/2` from the wall: `S(s + d/2)/S(0) = Σ_{l≥1} S(l d) / Σ_l S(l d)`, where
-/// `S(y)` is the kernel summed over a square lattice of spacing `d` in a plane `y` away.
-/// Found by bisection; `S` falls with distance, so the root is unique.
+/// Drops the samples of a mesh collider that are not at least 0.9 `depth` (m) behind its
+/// surface, on the side away from the fluid: where a mesh is thinner than twice the depth, the
+/// offset of one face reaches past the middle toward the other face, or through it.
+fn keep_behind_surface(
+    collider: &Collider,
+    depth: f32,
+    points: &mut Vec<Vec3>,
+) -> Result<(), String> {
+    let shape = collider.shape.to_parry()?;
+    points.retain(|&p| {
+        let projection = shape.project_local_point(p, false);
+        let distance = (p - projection.point).length();
+        let material = match collider.side {
+            Side::Container => !projection.is_inside,
+            Side::Obstacle => projection.is_inside,
+        };
+        material && distance >= 0.9 * depth
+    });
+    Ok(())
+}
+
+/// Boundary particles are sampled this fraction of the fluid's spacing apart. At the fluid's
+/// own spacing the density a wall adds depends on how its samples line up with the fluid's
+/// lattice: by 2.6 % of the wall's share for Wendland C2 at `h = 2d` (about 0.5 % of `ρ₀` next
+/// to the wall, which at `k = 10⁶` stored as much energy as a resting tank's fall and threw the
+/// block 4 cm up); at half the spacing by 0.09 %.
+pub const SAMPLE_FRACTION: f32 = 0.5;
+
+/// How far behind a flat wall (m) a layer of samples `SAMPLE_FRACTION·d` apart, weighted by
+/// Akinci's `Ψ`, adds exactly the density that the missing half of a lattice of spacing `d` (m)
+/// would to a particle at `d/2` from the wall: `S_b(s + d/2)/S_b(0) = Σ_{l≥1} S(l d) / Σ_l S(l d)`,
+/// where `S(y)` (`S_b(y)`) is the kernel summed over a square lattice of spacing `d` (the
+/// samples' spacing) in a plane `y` away. Found by bisection; `S_b` falls with distance, so the
+/// root is unique.
 pub fn wall_offset(kernel: &DensityKernel, d: f32) -> f32 {
     let h = kernel.support();
-    let n = (h / d).ceil() as i32;
-    let plane = |y: f32| -> f64 {
+    let plane = |y: f32, spacing: f32| -> f64 {
+        let n = (h / spacing).ceil() as i32;
         let mut sum = 0.0f64;
         for i in -n..=n {
             for k in -n..=n {
-                let r2 = d * d * (i * i + k * k) as f32 + y * y;
+                let r2 = spacing * spacing * (i * i + k * k) as f32 + y * y;
                 sum += kernel.value_r2(r2) as f64;
             }
         }
         sum
     };
-    let layers: Vec<f64> = (0..=n).map(|l| plane(l as f32 * d)).collect();
+    let n = (h / d).ceil() as i32;
+    let layers: Vec<f64> = (0..=n).map(|l| plane(l as f32 * d, d)).collect();
     let total = layers[0] + 2.0 * layers[1..].iter().sum::<f64>();
     let missing = layers[1..].iter().sum::<f64>() / total;
+    let db = SAMPLE_FRACTION * d;
+    let own = plane(0.0, db);
     let (mut lo, mut hi) = (0.0f32, (h - 0.5 * d).max(0.0));
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
-        if plane(mid + 0.5 * d) / layers[0] > missing {
+        if plane(mid + 0.5 * d, db) / own > missing {
             lo = mid;
         } else {
             hi = mid;

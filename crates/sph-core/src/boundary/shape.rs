@@ -195,6 +195,81 @@ impl Shape {
         })
     }
 
+    /// The surface area in m² (a mesh's or hull's from its triangles), for the count of the
+    /// boundary particles it will take before they are sampled.
+    pub(crate) fn area(&self) -> f32 {
+        use std::f32::consts::PI;
+        match self {
+            Self::Cuboid { half_extents: e } => 8.0 * (e.x * e.y + e.y * e.z + e.z * e.x),
+            Self::Ball { radius } => 4.0 * PI * radius * radius,
+            Self::Capsule {
+                half_height,
+                radius,
+            } => 4.0 * PI * radius * radius + 4.0 * PI * radius * half_height,
+            Self::Cylinder {
+                half_height,
+                radius,
+            } => 2.0 * PI * radius * radius + 4.0 * PI * radius * half_height,
+            Self::Glass {
+                radius,
+                height,
+                thickness,
+                ..
+            } => {
+                let inner = radius - thickness;
+                2.0 * PI * (radius * height + inner * (height - thickness))
+                    + PI * (radius * radius + inner * inner)
+                    + PI * (radius * radius - inner * inner)
+            }
+            Self::ConvexHull { .. } | Self::TriMesh { .. } => self
+                .surface_mesh(3)
+                .map(|(v, t)| {
+                    t.iter()
+                        .map(|&[a, b, c]| {
+                            let [a, b, c] = [a, b, c].map(|i| v[i as usize]);
+                            0.5 * (b - a).cross(c - a).length()
+                        })
+                        .sum()
+                })
+                .unwrap_or(0.0),
+        }
+    }
+
+    /// The largest distance (m) of a point of the shape from its frame's origin.
+    pub(crate) fn reach(&self) -> f32 {
+        match self {
+            Self::Cuboid { half_extents } => half_extents.length(),
+            Self::Ball { radius } => *radius,
+            Self::Capsule {
+                half_height,
+                radius,
+            }
+            | Self::Cylinder {
+                half_height,
+                radius,
+            } => half_height + radius,
+            Self::Glass { radius, height, .. } => radius.hypot(*height),
+            Self::ConvexHull { points: v } | Self::TriMesh { vertices: v, .. } => {
+                v.iter().map(|p| p.length()).fold(0.0, f32::max)
+            }
+        }
+    }
+
+    /// The smallest extent through the shape's material (m): a glass's wall, a box's smallest
+    /// side, a ball's diameter; infinite for a mesh or hull, whose thickness is not known.
+    pub(crate) fn thickness(&self) -> f32 {
+        match self {
+            Self::Cuboid { half_extents } => 2.0 * half_extents.min_element(),
+            Self::Ball { radius } | Self::Capsule { radius, .. } => 2.0 * radius,
+            Self::Cylinder {
+                half_height,
+                radius,
+            } => 2.0 * half_height.min(*radius),
+            Self::Glass { thickness, .. } => *thickness,
+            Self::ConvexHull { .. } | Self::TriMesh { .. } => f32::INFINITY,
+        }
+    }
+
     /// The largest radius of a round shape (m), 0 for the others: how finely to split it.
     pub(crate) fn roundness_radius(&self) -> f32 {
         match self {

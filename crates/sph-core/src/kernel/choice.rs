@@ -5,7 +5,7 @@ use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// Which kernel carries density and pressure.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SmoothingKernel {
     /// The paper's poly6 (Müller et al. 2003, eq. 20); its gradient vanishes at the origin and
@@ -14,6 +14,7 @@ pub enum SmoothingKernel {
     /// Monaghan's cubic spline (1992), as SPlisHSPlasH uses it; the default of DFSPH.
     CubicSpline,
     /// Wendland C2 (1995): smoother, and immune to the pairing instability.
+    #[default]
     WendlandC2,
 }
 

@@ -1,9 +1,11 @@
 //! Neighbour search: a uniform grid of cells of size `h`, its flat neighbour lists, and the naive oracle.
 
+mod close;
 mod grid;
 mod lists;
 mod naive;
 
+pub use close::close_particles;
 pub use grid::NeighbourGrid;
 pub use lists::{NeighbourLists, PairValues};
 pub use naive::naive_neighbours;

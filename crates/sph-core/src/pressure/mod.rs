@@ -63,6 +63,17 @@ impl PressureModel {
         }
     }
 
+    /// The energy compression to `rho` stores per kilogram by the state equation, J/kg: what a
+    /// conservative pressure force trades with kinetic energy. `None` for DFSPH.
+    pub fn internal_energy(&self, rho: f32, rho0: f32) -> Option<f64> {
+        let (rho, rho0) = (f64::from(rho), f64::from(rho0));
+        match self {
+            Self::Muller2003(m) => Some(m.internal_energy(rho, rho0)),
+            Self::Tait(t) => Some(t.internal_energy(rho, rho0)),
+            Self::Dfsph(_) => None,
+        }
+    }
+
     /// The speed of sound in m/s, for the acoustic time-step limit; `None` for DFSPH, whose
     /// steps follow the velocity-only CFL limit.
     pub fn speed_of_sound(&self) -> Option<f32> {

@@ -36,6 +36,15 @@ impl Muller2003 {
         if self.allow_negative { p } else { p.max(0.0) }
     }
 
+    /// The energy compression stores per kilogram, `∫_{ρ₀}^{ρ} p/ρ'² dρ' = k (ln(ρ/ρ₀) + ρ₀/ρ − 1)`
+    /// in J/kg (none below `ρ₀` when the pressure is clamped there).
+    pub fn internal_energy(&self, rho: f64, rho0: f64) -> f64 {
+        if rho <= rho0 && !self.allow_negative {
+            return 0.0;
+        }
+        f64::from(self.stiffness) * ((rho / rho0).ln() + rho0 / rho - 1.0)
+    }
+
     /// `c = √k` in m/s.
     pub fn speed_of_sound(&self) -> f32 {
         self.stiffness.sqrt()

@@ -43,4 +43,16 @@ impl Tait {
         let p = b * ((rho / rho0).powf(self.gamma) - 1.0);
         if self.allow_negative { p } else { p.max(0.0) }
     }
+
+    /// The energy compression stores per kilogram, `∫_{ρ₀}^{ρ} p/ρ'² dρ'` in J/kg (none below
+    /// `ρ₀` when the pressure is clamped there).
+    pub fn internal_energy(&self, rho: f64, rho0: f64) -> f64 {
+        if rho <= rho0 && !self.allow_negative {
+            return 0.0;
+        }
+        let (c, g) = (f64::from(self.speed_of_sound), f64::from(self.gamma));
+        let b = rho0 * c * c / g;
+        let power = ((rho / rho0).powf(g - 1.0) - 1.0) / ((g - 1.0) * rho0);
+        b * (power + 1.0 / rho - 1.0 / rho0)
+    }
 }

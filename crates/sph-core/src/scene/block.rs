@@ -1,6 +1,6 @@
 //! Fluid blocks: a box or a sphere filled with particles on a cubic lattice.
 
-use super::validate::Problems;
+use super::validate::{Problems, show_vec};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +22,27 @@ pub enum Region {
         /// Its radius.
         radius: f32,
     },
+}
+
+impl std::fmt::Display for Region {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Box { min, max } => {
+                write!(
+                    f,
+                    "the box from min {} to max {}",
+                    show_vec(*min),
+                    show_vec(*max)
+                )
+            }
+            Self::Sphere { center, radius } => write!(
+                f,
+                "the sphere of center {} and radius {} m",
+                show_vec(*center),
+                crate::scene::validate::show(*radius)
+            ),
+        }
+    }
 }
 
 /// A region filled with fluid at rest density on a cubic lattice.
@@ -70,7 +91,11 @@ impl Block {
                 if min.is_finite() && max.is_finite() && !min.cmplt(max).all() {
                     p.push(
                         format!("{field}.max"),
-                        format!("must exceed min {min} in every component, got {max}"),
+                        format!(
+                            "must exceed min {} in every component, got {}",
+                            show_vec(min),
+                            show_vec(max)
+                        ),
                     );
                 }
             }
@@ -101,7 +126,8 @@ impl Block {
             .product()
     }
 
-    fn bounds(&self) -> (Vec3, Vec3) {
+    /// The corners of the region's bounding box, m.
+    pub(crate) fn bounds(&self) -> (Vec3, Vec3) {
         match self.region {
             Region::Box { min, max } => (min, max),
             Region::Sphere { center, radius } => (center - radius, center + radius),
@@ -149,17 +175,7 @@ impl Block {
             return Vec3::ZERO;
         }
         let mut state = self.seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        let mut unit = || (splitmix64(&mut state) >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0;
+        let mut unit = || crate::math::signed_unit(&mut state);
         Vec3::new(unit(), unit(), unit()) * self.jitter
     }
-}
-
-/// SplitMix64 (Steele, Lea & Flood 2014): a tiny reproducible hash for lattice jitter, so that a
-/// seed gives the same scene on every platform and library version.
-fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }

@@ -4,8 +4,8 @@ use super::validate::{ABSURD, Problems};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
 
-/// A circular nozzle that pours fluid at `speed` along `direction`: one layer of the disc's
-/// lattice sites each time the fluid has advanced one spacing. Its particle rate is therefore
+/// A circular nozzle that pours fluid at `speed` along `direction`: one layer of sites spread
+/// over the disc each time the fluid has advanced one spacing. Its particle rate is therefore
 /// `speed/d` layers per second times the sites in the disc (about `π r²/d²`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -47,26 +47,49 @@ impl Emitter {
             );
         }
         p.in_range(&format!("{field}.speed"), self.speed, 1e-6, 1e4);
+        if self.max_particles > super::MAX_COUNT {
+            p.push(
+                format!("{field}.max_particles"),
+                format!(
+                    "must be a whole number up to {}, got {}",
+                    super::MAX_COUNT,
+                    self.max_particles
+                ),
+            );
+        }
         p.in_range(&format!("{field}.start"), self.start, 0.0, ABSURD);
         if let Some(stop) = self.stop {
             p.in_range(&format!("{field}.stop"), stop, self.start.max(0.0), ABSURD);
         }
     }
 
-    /// The lattice sites of one layer, as offsets in the nozzle plane (m).
-    pub(crate) fn layer(&self, d: f32) -> Vec<Vec3> {
-        let axis = self.direction.normalize();
-        let (u, v) = axis.any_orthonormal_pair();
-        let n = (self.radius / d).floor() as i32;
-        let mut sites = Vec::new();
-        for i in -n..=n {
-            for j in -n..=n {
-                let offset = (u * i as f32 + v * j as f32) * d;
-                if offset.length() <= self.radius {
-                    sites.push(offset);
-                }
-            }
-        }
-        sites
+    /// The sites of layer `k` (counted from 0), as offsets in the nozzle plane (m): about
+    /// `π r²/d²` points on Vogel's sunflower spiral (1979), spread evenly over the disc at the
+    /// density of a lattice of spacing `d`, each layer turned by the golden angle from the last,
+    /// so that the jet is round and no column of particles runs down it.
+    pub(crate) fn layer(&self, d: f32, k: u64) -> impl Iterator<Item = Vec3> {
+        let (u, v) = self.direction.normalize().any_orthonormal_pair();
+        let count = (std::f32::consts::PI * self.radius * self.radius / (d * d))
+            .round()
+            .max(1.0) as u32;
+        let radius = self.radius;
+        let turn = golden_turn(k);
+        (0..count).map(move |i| {
+            let r = if count == 1 {
+                0.0
+            } else {
+                radius * ((i as f32 + 0.5) / count as f32).sqrt()
+            };
+            let (sin, cos) = (turn + i as f64 * GOLDEN_ANGLE).sin_cos();
+            (u * cos as f32 + v * sin as f32) * r
+        })
     }
+}
+
+/// The golden angle `π(3 − √5)` in radians: successive sunflower points, and layers, turn by it.
+const GOLDEN_ANGLE: f64 = 2.399_963_229_728_653;
+
+/// The turn of layer `k` (rad), reduced to one revolution exactly in f64.
+fn golden_turn(k: u64) -> f64 {
+    ((k % (1 << 40)) as f64 * GOLDEN_ANGLE).rem_euclid(std::f64::consts::TAU)
 }

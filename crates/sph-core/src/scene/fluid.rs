@@ -1,6 +1,6 @@
 //! The fluid's material and resolution, and the particle mass and support radius they imply.
 
-use super::validate::{ABSURD, Problems};
+use super::validate::{ABSURD, Problems, show};
 use crate::kernel::{DensityKernel, SmoothingKernel};
 use serde::{Deserialize, Serialize};
 
@@ -86,7 +86,11 @@ impl Fluid {
             {
                 p.push(
                     "fluid.support_radius",
-                    format!("must be larger than the spacing {d} m, got {h} m"),
+                    format!(
+                        "must be larger than the spacing {} m, got {} m",
+                        show(d),
+                        show(h)
+                    ),
                 );
             }
         }
@@ -99,12 +103,7 @@ impl Fluid {
     /// for a `particles` count and the kernel the solver defaults to. Call after validation.
     pub fn resolve(&self, block_volume: f32, default_kernel: SmoothingKernel) -> Resolution {
         let kernel = self.kernel.unwrap_or(default_kernel);
-        let spacing = match (self.spacing, self.particles) {
-            (Some(d), _) => d,
-            (None, Some(n)) => (block_volume / n.max(1) as f32).cbrt(),
-            (None, None) => DEFAULT_SPACING,
-        };
-        let h = self.support_radius.unwrap_or(self.support_ratio * spacing);
+        let (spacing, h) = self.spacing_and_support(block_volume);
         let mass = self.mass.unwrap_or_else(|| {
             lattice_mass(self.rest_density, spacing, &DensityKernel::new(kernel, h))
         });
@@ -118,6 +117,22 @@ impl Fluid {
             gradient_correction: 1.0
                 / lattice_gradient_factor(spacing, &DensityKernel::new(kernel, h)),
         }
+    }
+}
+
+impl Fluid {
+    /// The spacing `d` and support radius `h` (m) alone, cheap to find: [`Fluid::resolve`] sums
+    /// the kernel over the `(h/d)³` lattice sites of the support, which only a sane `h/d` bounds.
+    pub fn spacing_and_support(&self, block_volume: f32) -> (f32, f32) {
+        let spacing = match (self.spacing, self.particles) {
+            (Some(d), _) => d,
+            (None, Some(n)) => (block_volume / n.max(1) as f32).cbrt(),
+            (None, None) => DEFAULT_SPACING,
+        };
+        (
+            spacing,
+            self.support_radius.unwrap_or(self.support_ratio * spacing),
+        )
     }
 }
 

@@ -20,9 +20,10 @@ use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
 use crate::pressure::{PressureForce, PressureModel};
 use crate::timestep::TimeStepping;
+use crate::timestep::{self, LimitInputs, MAX_ACOUSTIC_CFL, TimeStepLimit};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use validate::Problems;
+use validate::{Problems, show};
 
 /// Particles outside this box are removed (and counted) after every step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,6 +42,9 @@ impl KillBox {
         x.cmpge(self.min).all() && x.cmple(self.max).all()
     }
 }
+
+/// The most particles a scene or an emitter may ask for at all: ids are 32-bit.
+pub const MAX_COUNT: usize = 1_000_000_000;
 
 /// The most particles a scene may ask for unless it sets `max_particles`.
 pub const DEFAULT_MAX_PARTICLES: usize = 10_000_000;
@@ -88,7 +92,8 @@ pub struct Scene {
     /// Particles that leave this box are removed.
     #[serde(default)]
     pub kill_box: Option<KillBox>,
-    /// The most particles the simulation may hold (blocks, emitters and added particles).
+    /// The most particles the simulation may hold: its fluid (blocks, emitters and added
+    /// particles) and its colliders' boundary particles together.
     #[serde(default = "default_max_particles")]
     pub max_particles: usize,
 }
@@ -127,7 +132,7 @@ impl Scene {
     pub fn from_toml_str(text: &str) -> Result<Self, SphError> {
         toml::from_str(text).map_err(|e| SphError::Parse {
             format: "TOML",
-            message: e.to_string(),
+            message: bounded_message(&e.to_string()),
         })
     }
 
@@ -135,14 +140,14 @@ impl Scene {
     pub fn from_json_str(text: &str) -> Result<Self, SphError> {
         serde_json::from_str(text).map_err(|e| SphError::Parse {
             format: "JSON",
-            message: e.to_string(),
+            message: bounded_message(&e.to_string()),
         })
     }
 
-    /// Reads a scene file: `.json` as JSON, anything else as TOML.
+    /// Reads a scene file of at most [`MAX_FILE_BYTES`]: `.json` as JSON, anything else as TOML.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, SphError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SphError::Io {
+        let text = read_bounded(path).map_err(|source| SphError::Io {
             path: path.display().to_string(),
             source,
         })?;
@@ -163,11 +168,8 @@ impl Scene {
 
     /// Spacing, support, mass, radius and kernel the fluid resolves to. Call after validation.
     pub fn resolution(&self) -> Resolution {
-        let default_kernel = match self.pressure {
-            PressureModel::Dfsph(_) => SmoothingKernel::CubicSpline,
-            _ => SmoothingKernel::Poly6,
-        };
-        self.fluid.resolve(self.block_volume(), default_kernel)
+        self.fluid
+            .resolve(self.block_volume(), SmoothingKernel::default())
     }
 
     /// The total volume of the blocks in m³.
@@ -185,6 +187,18 @@ impl Scene {
                 "pressure_force",
                 "`muller2003` (the paper's eq. 10) applies to the state equations only: DFSPH \
                  has its own symmetric pressure force; leave pressure_force out",
+            );
+        }
+        if self.pressure_force == PressureForce::Muller2003
+            && self.boundary == BoundaryModel::Particles
+            && !self.colliders.is_empty()
+        {
+            p.push(
+                "pressure_force",
+                "`muller2003` (the paper's eq. 10) goes with the paper's walls: with boundary \
+                 particles its spiky gradient, which is not the density kernel's, never lets a \
+                 tank at rest settle (8,000 particles kept 0.15 J, 2 m/s, after 1 s); set \
+                 boundary = \"collide\", or leave pressure_force out",
             );
         }
         if self.pressure.dfsph().is_some()
@@ -210,6 +224,16 @@ impl Scene {
         }
         p.finite_vec("gravity", self.gravity);
         self.time.validate(&mut p);
+        if self.pressure.speed_of_sound().is_some() && self.time.cfl > MAX_ACOUSTIC_CFL {
+            p.push(
+                "time.cfl",
+                format!(
+                    "must be at most {MAX_ACOUSTIC_CFL} with a state equation, got {}: above it \
+                     the acoustic step passes the largest stable one measured (0.82 at k = 10⁶)",
+                    show(self.time.cfl)
+                ),
+            );
+        }
         for (i, b) in self.blocks.iter().enumerate() {
             b.validate(&format!("blocks[{i}]"), &mut p);
         }
@@ -236,36 +260,249 @@ impl Scene {
                 );
             }
         }
-        p.in_range("max_particles", self.max_particles as f32, 0.0, 1e9);
+        p.in_range(
+            "max_particles",
+            self.max_particles as f32,
+            0.0,
+            MAX_COUNT as f32,
+        );
         if p.is_empty() {
             self.validate_counts(&mut p);
         }
         p.into_result()
     }
 
-    /// The particle count, checked only once sizes are known to be sane.
+    /// The particle counts, the support, the reach and the steps, checked only once sizes are
+    /// known to be sane: each bounds the work or memory a simulation of the scene can take.
     fn validate_counts(&self, p: &mut Problems) {
-        let r = self.resolution();
-        let blocks: f64 = self
+        let (spacing, support) = self.fluid.spacing_and_support(self.block_volume());
+        let ratio = support / spacing;
+        if !(ratio > 1.0 && ratio <= MAX_SUPPORT_RATIO) {
+            p.push(
+                "fluid.support_radius",
+                format!(
+                    "is {} spacings of {} m: the support must span more than one spacing and at \
+                     most {MAX_SUPPORT_RATIO} (about 4,000 neighbours)",
+                    show(ratio),
+                    show(spacing)
+                ),
+            );
+            return;
+        }
+        // Folded from +0.0: `Sum` of nothing is −0.0, which a message would print.
+        let blocks = self
             .blocks
             .iter()
-            .map(|b| b.estimated_particles(r.spacing))
-            .sum();
+            .map(|b| b.estimated_particles(spacing))
+            .fold(0.0, |a, b| a + b);
+        let samples = self.estimated_boundary_particles(spacing);
         if blocks > self.max_particles as f64 {
             p.push(
                 "blocks",
                 format!(
-                    "would hold about {blocks:.3e} particles at spacing {} m, more than \
-                     max_particles = {}",
-                    r.spacing, self.max_particles
+                    "would hold about {} particles at spacing {} m, more than max_particles = {}",
+                    show(blocks as f32),
+                    show(spacing),
+                    self.max_particles
                 ),
             );
+            return;
         }
+        if blocks + samples > self.max_particles as f64 {
+            p.push(
+                "max_particles",
+                format!(
+                    "is {}, but at spacing {} m the blocks would hold about {} particles and the \
+                     colliders' boundary particles about {}: coarsen the spacing or raise \
+                     max_particles",
+                    self.max_particles,
+                    show(spacing),
+                    show(blocks as f32),
+                    show(samples as f32)
+                ),
+            );
+            return;
+        }
+        let budget = self
+            .emitters
+            .iter()
+            .map(|e| e.max_particles as f64)
+            .fold(0.0, |a, b| a + b);
+        let most = (blocks + budget).min(self.max_particles as f64);
+        crate::memory::check(most, samples, p);
+        self.validate_reach(spacing, p);
+        let r = self.resolution();
         if !(r.mass.is_finite() && r.mass > 0.0) {
             p.push(
                 "fluid.mass",
-                format!("resolves to {} kg: check spacing and density", r.mass),
+                format!("resolves to {} kg: check spacing and density", show(r.mass)),
+            );
+        }
+        self.validate_rest_steps(&r, p);
+    }
+
+    /// About how many boundary particles the colliders will take for a fluid of spacing `d`
+    /// (m): one per square of the samples' spacing (none with the projection alone).
+    fn estimated_boundary_particles(&self, d: f32) -> f64 {
+        if self.boundary != BoundaryModel::Particles {
+            return 0.0;
+        }
+        let db = f64::from(crate::boundary::SAMPLE_FRACTION * d);
+        self.colliders
+            .iter()
+            .map(|c| f64::from(c.shape.area()) / (db * db))
+            .fold(0.0, |a, b| a + b)
+    }
+
+    /// Positions are f32: at `x` metres from the origin they are `x·2⁻²³` apart. The scene must
+    /// keep them [`RESOLVED`] of the spacing `d` (m) apart or finer wherever it puts fluid or
+    /// a collider's frame.
+    fn validate_reach(&self, d: f32, p: &mut Problems) {
+        let farthest = d / (RESOLVED * f32::EPSILON);
+        let mut check = |field: String, reach: f32| {
+            if reach > farthest {
+                p.push(
+                    field,
+                    format!(
+                        "reaches {} m from the origin, where f32 positions are {} m apart, {} of \
+                         the spacing {} m: at this spacing the scene must stay within {} m of \
+                         the origin (move it closer)",
+                        show(reach),
+                        show(reach * f32::EPSILON),
+                        show(reach * f32::EPSILON / d),
+                        show(d),
+                        show(farthest)
+                    ),
+                );
+            }
+        };
+        for (i, b) in self.blocks.iter().enumerate() {
+            let (lo, hi) = b.bounds();
+            check(format!("blocks[{i}]"), lo.abs().max(hi.abs()).max_element());
+        }
+        for (i, e) in self.emitters.iter().enumerate() {
+            check(
+                format!("emitters[{i}].origin"),
+                e.origin.abs().max_element() + e.radius,
+            );
+        }
+        for (i, c) in self.colliders.iter().enumerate() {
+            check(
+                format!("colliders[{i}].translation"),
+                c.translation.abs().max_element() + c.shape.reach(),
             );
         }
     }
+
+    /// The steps the scene allows at rest, with its blocks' and emitters' speeds and its body
+    /// forces, must be at least `time.min_dt`: else every `advance` would crawl and stop.
+    fn validate_rest_steps(&self, r: &Resolution, p: &mut Problems) {
+        let speeds = self
+            .blocks
+            .iter()
+            .map(|b| b.velocity.length())
+            .chain(self.emitters.iter().map(|e| e.speed));
+        let max_speed = speeds.fold(0.0, f32::max);
+        let rho0 = r.rest_density;
+        let interaction = self.interaction.map_or(0.0, |i| i.max_acceleration());
+        let inputs = LimitInputs {
+            h: r.support_radius,
+            spacing: r.spacing,
+            speed_of_sound: self.pressure.speed_of_sound(),
+            max_speed,
+            max_acceleration: self.gravity.length() + interaction,
+            kinematic_viscosity: self.viscosity.map(|v| v.mu / rho0),
+            sigma_over_rho: self.surface_tension.map(|s| s.sigma / rho0),
+        };
+        let min_dt = self.time.min_dt;
+        for (limit, dt) in timestep::limits(&self.time, &inputs) {
+            if dt >= min_dt {
+                continue;
+            }
+            let cause = match limit {
+                TimeStepLimit::Acoustic if self.pressure.speed_of_sound() > Some(max_speed) => {
+                    "the pressure's speed of sound (pressure.speed_of_sound or stiffness)"
+                }
+                TimeStepLimit::Acoustic | TimeStepLimit::VelocityCfl => {
+                    "the fastest block velocity or emitter speed"
+                }
+                TimeStepLimit::Viscous => "viscosity.mu",
+                TimeStepLimit::Capillary => "surface_tension.sigma",
+                _ if interaction > self.gravity.length() => "interaction.strength",
+                _ => "gravity",
+            };
+            p.push(
+                "time.min_dt",
+                format!(
+                    "is {} s, but with {cause} the {limit} limit allows steps of {} s at spacing \
+                     {} m: the scene could not be stepped; lower that value, coarsen the \
+                     spacing, or lower time.min_dt",
+                    show(min_dt),
+                    show(dt),
+                    show(r.spacing)
+                ),
+            );
+        }
+    }
+
+    /// A hash of the whole scene (SHA-256 of its JSON, as `sha256:` and hex digits): the same
+    /// scene gives the same hash on every machine, and any edit changes it.
+    pub fn hash(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let json = serde_json::to_string(self).unwrap_or_default();
+        let digest = Sha256::digest(json.as_bytes());
+        let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+        format!("sha256:{hex}")
+    }
 }
+
+/// The largest scene or checkpoint file read, bytes (256 MiB: a checkpoint of a million
+/// particles in JSON takes about 90 MB).
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+
+/// A text file of at most [`MAX_FILE_BYTES`], read without reading further: `/dev/zero` or a
+/// runaway file is an error, not all of memory.
+pub fn read_bounded(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    let mut text = String::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            format!(
+                "larger than the {} MiB a scene or checkpoint may be",
+                MAX_FILE_BYTES >> 20
+            ),
+        ));
+    }
+    Ok(text)
+}
+
+/// A parser's message cut to at most 20 lines of at most 200 characters each: a parser quotes
+/// the line it failed on, and a 100 MB line of garbage made a 200 MB message.
+pub fn bounded_message(message: &str) -> String {
+    const LINES: usize = 20;
+    const WIDTH: usize = 200;
+    let mut out: Vec<String> = message
+        .lines()
+        .take(LINES)
+        .map(|line| match line.char_indices().nth(WIDTH) {
+            Some((cut, _)) => format!("{}…", &line[..cut]),
+            None => line.to_owned(),
+        })
+        .collect();
+    if message.lines().nth(LINES).is_some() {
+        out.push("…".to_owned());
+    }
+    out.join("\n")
+}
+
+/// The widest support a scene may ask for, in spacings.
+pub const MAX_SUPPORT_RATIO: f32 = 10.0;
+
+/// The finest fraction of the spacing that f32 positions must resolve everywhere in a scene
+/// (positions `x·2⁻²³` apart at `x` m from the origin): a block at 1e5 m with a 0.01 m spacing,
+/// where they are 0.78 spacings apart, ended with 54 particles at one point; at this bound the
+/// neighbours' offsets carry 0.1 % rounding.
+pub const RESOLVED: f32 = 1e-3;

@@ -3,6 +3,7 @@
 use super::{Block, Fluid, KillBox, Scene};
 use crate::boundary::{BoundaryModel, Collider};
 use crate::forces::{SurfaceTension, Viscosity};
+use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
 use crate::pressure::{Dfsph, Muller2003, PressureForce, PressureModel, Tait};
 
@@ -28,6 +29,7 @@ pub fn muller2003_water() -> Scene {
         pressure_force: PressureForce::Muller2003,
         viscosity: Some(Viscosity { mu: 3.5 }),
         surface_tension: Some(SurfaceTension::muller2003(0.0728, 7.065)),
+        boundary: BoundaryModel::Collide,
         ..Scene::default()
     }
 }
@@ -71,6 +73,7 @@ pub fn dfsph_dam_break(spacing: f32) -> Scene {
     let mut scene = Scene {
         fluid: Fluid {
             spacing: Some(spacing),
+            kernel: Some(SmoothingKernel::CubicSpline),
             ..Fluid::default()
         },
         pressure: PressureModel::Dfsph(Dfsph::default()),

@@ -22,6 +22,30 @@ pub(crate) fn whole_number<'de, D: serde::Deserializer<'de>>(
     }
 }
 
+/// A number as messages show it: the shortest digits that read back as it, in exponent form
+/// when it is very large or very small (`{}` prints 1e38 with all of its 39 digits).
+pub fn show(v: f32) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// [`show`] for an f64 (times in seconds).
+pub fn show64(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A vector as messages show it: `[x, y, z]` with [`show`]'s digits.
+pub fn show_vec(v: Vec3) -> String {
+    format!("[{}, {}, {}]", show(v.x), show(v.y), show(v.z))
+}
+
 /// Gathers the problems of a scene with their field paths.
 #[derive(Debug, Default)]
 pub struct Problems(Vec<FieldError>);
@@ -43,7 +67,12 @@ impl Problems {
         if !(value.is_finite() && (lo..=hi).contains(&value)) {
             self.push(
                 field,
-                format!("must be a finite number in [{lo}, {hi}], got {value}"),
+                format!(
+                    "must be a finite number in [{}, {}], got {}",
+                    show(lo),
+                    show(hi),
+                    show(value)
+                ),
             );
         }
     }
@@ -53,7 +82,10 @@ impl Problems {
         if !(value.is_finite() && value > 0.0 && value <= ABSURD) {
             self.push(
                 field,
-                format!("must be a finite number in (0, {ABSURD:e}], got {value}"),
+                format!(
+                    "must be a finite number in (0, {ABSURD:e}], got {}",
+                    show(value)
+                ),
             );
         }
     }
@@ -68,7 +100,10 @@ impl Problems {
         if !(value.is_finite() && value.abs().max_element() <= ABSURD) {
             self.push(
                 field,
-                format!("must have finite components within ±{ABSURD:e}, got {value}"),
+                format!(
+                    "must have finite components within ±{ABSURD:e}, got {}",
+                    show_vec(value)
+                ),
             );
         }
     }

@@ -62,6 +62,9 @@ pub struct Simulation {
     boundary: Boundary,
     boundary_particles: Option<BoundaryParticles>,
     collider_forces: Vec<Vec3>,
+    /// The largest acceleration of the last step, m/s² (0 before the first): a refused step
+    /// computes new ones in the workspace, and must not change the limits reported.
+    max_acceleration: f32,
     emitters: Vec<EmitterState>,
     diagnostics: Diagnostics,
     ws: Workspace,
@@ -96,20 +99,24 @@ impl Simulation {
         scene.validate()?;
         let resolution = scene.resolution();
         let boundary = Boundary::new(&scene.colliders)?;
+        let (positions, velocities) = fill_blocks(&scene, &resolution, &boundary)?;
+        check_emitters(&scene, &boundary)?;
         let boundary_particles = boundary_particles(&scene, &resolution)?;
-        let mut positions = Vec::new();
-        let mut velocities = Vec::new();
-        for block in &scene.blocks {
-            block.fill(resolution.spacing, &mut positions);
-            velocities.resize(positions.len(), block.velocity);
+        let samples = boundary_particles.as_ref().map_or(0, |b| b.len());
+        if positions.len() + samples > scene.max_particles {
+            return Err(SphError::InvalidScene(crate::error::FieldErrors(vec![
+                crate::error::FieldError {
+                    field: "max_particles".into(),
+                    message: format!(
+                        "the blocks fill {} particles and the colliders {samples} boundary \
+                         particles, {} in all, more than max_particles = {}",
+                        positions.len(),
+                        positions.len() + samples,
+                        scene.max_particles
+                    ),
+                },
+            ])));
         }
-        if positions.len() > scene.max_particles {
-            return Err(too_many(positions.len(), scene.max_particles));
-        }
-        let budget: usize = scene.emitters.iter().map(|e| e.max_particles).sum();
-        let capacity = (positions.len() + budget).min(scene.max_particles);
-        positions.reserve(capacity - positions.len());
-        velocities.reserve(capacity - velocities.len());
         let n = positions.len();
         let h = resolution.support_radius;
         let emitters = scene
@@ -129,6 +136,7 @@ impl Simulation {
             time: 0.0,
             boundary,
             collider_forces: vec![Vec3::ZERO; scene.colliders.len()],
+            max_acceleration: 0.0,
             boundary_particles,
             emitters,
             diagnostics: Diagnostics::default(),
@@ -137,6 +145,7 @@ impl Simulation {
             scene,
         };
         sim.diagnostics.particles = n;
+        sim.refresh_densities();
         sim.update_motion_diagnostics();
         Ok(sim)
     }
@@ -177,12 +186,14 @@ impl Simulation {
         &self.velocities
     }
 
-    /// Densities in kg/m³, as computed at the start of the last step.
+    /// Densities in kg/m³, as computed at the start of the last step (at the start positions
+    /// before the first).
     pub fn densities(&self) -> &[f32] {
         &self.densities
     }
 
-    /// Pressures in Pa, as computed at the start of the last step.
+    /// Pressures in Pa, as computed at the start of the last step (by the state equation at the
+    /// start positions before the first; 0 for DFSPH until its first solve).
     pub fn pressures(&self) -> &[f32] {
         &self.pressures
     }
@@ -230,6 +241,31 @@ impl Simulation {
     /// water feels the water's weight.
     pub fn collider_forces(&self) -> &[Vec3] {
         &self.collider_forces
+    }
+
+    /// The least distance (m) between a particle's centre and a wall that every step keeps:
+    /// the projection holds particles a radius off (half that behind boundary particles, which
+    /// hold the fluid there themselves), less what parting two particles it brought together
+    /// may take back.
+    pub fn wall_standoff(&self) -> f32 {
+        self.projection_radius() - 0.5 * crate::boundary::PARTING * self.resolution.spacing
+    }
+
+    /// The number of particles on the wrong side of a collider (outside a container, inside an
+    /// obstacle) at its current pose: 0 after every step.
+    pub fn particles_on_wrong_side(&self) -> usize {
+        use rayon::prelude::*;
+        let tolerance = side_tolerance(&self.resolution);
+        self.positions
+            .par_iter()
+            .filter(|&&p| self.boundary.wrong_side(p, tolerance).is_some())
+            .count()
+    }
+
+    /// The number of particles with another closer than `distance` (m): a measure of clumping
+    /// (see [`crate::neighbour::close_particles`]).
+    pub fn close_particles(&self, distance: f32) -> usize {
+        crate::neighbour::close_particles(&self.positions, distance)
     }
 
     /// The number of boundary particles sampled on the colliders (0 with `collide`).
@@ -305,9 +341,22 @@ impl Simulation {
         }
         check_all("positions", positions)?;
         check_all("velocities", velocities)?;
-        let total = self.len() + positions.len();
+        let total = self.len() + self.boundary_particle_count() + positions.len();
         if total > self.scene.max_particles {
             return Err(too_many(total, self.scene.max_particles));
+        }
+        if u64::from(self.next_id) + positions.len() as u64 + self.id_budget() > u64::from(u32::MAX)
+        {
+            return Err(SphError::argument(
+                "positions",
+                format!(
+                    "{} more particles would run out of 32-bit ids: {} have been handed out \
+                     and the emitters may still need {}",
+                    positions.len(),
+                    self.next_id,
+                    self.id_budget()
+                ),
+            ));
         }
         coincident::check_distinct(
             "positions",
@@ -315,7 +364,21 @@ impl Simulation {
             positions,
             self.coincident_distance(),
         )?;
+        self.check_sides("positions", positions)?;
         Ok(self.append(positions, velocities))
+    }
+
+    /// The ids the emitters may still hand out.
+    fn id_budget(&self) -> u64 {
+        self.emitters.iter().map(|e| e.remaining() as u64).sum()
+    }
+
+    /// Refuses `positions` (argument `name`) on the wrong side of a collider at its current pose.
+    fn check_sides(&self, name: &'static str, positions: &[Vec3]) -> Result<()> {
+        match wrong_sides(&self.boundary, positions, side_tolerance(&self.resolution)) {
+            None => Ok(()),
+            Some(message) => Err(SphError::argument(name, message)),
+        }
     }
 
     /// Replaces every velocity (m/s); the slice must hold one per particle, in storage order.
@@ -333,6 +396,7 @@ impl Simulation {
         self.check_len("positions", positions.len())?;
         check_all("positions", positions)?;
         coincident::check_distinct("positions", &[], positions, self.coincident_distance())?;
+        self.check_sides("positions", positions)?;
         self.positions.copy_from_slice(positions);
         Ok(())
     }
@@ -345,7 +409,7 @@ impl Simulation {
     /// The stability limits now, each with its largest stable step in seconds, using the
     /// accelerations of the last step (gravity and interaction before the first).
     pub fn time_step_limits(&self) -> [(TimeStepLimit, f32); 4] {
-        let max_acc = passes::max_length(&self.ws.accelerations).max(
+        let max_acc = self.max_acceleration.max(
             self.scene.gravity.length()
                 + self.scene.interaction.map_or(0.0, |i| i.max_acceleration()),
         );
@@ -409,6 +473,82 @@ impl Simulation {
     }
 }
 
+/// Fills every block at the scene's spacing; a block with particles on the wrong side of a
+/// collider (outside a container, inside an obstacle) is refused, naming both.
+fn fill_blocks(
+    scene: &Scene,
+    r: &Resolution,
+    boundary: &Boundary,
+) -> Result<(Vec<Vec3>, Vec<Vec3>)> {
+    let mut positions = Vec::new();
+    let mut velocities = Vec::new();
+    let mut problems = Problems::default();
+    for (i, block) in scene.blocks.iter().enumerate() {
+        let first = positions.len();
+        block.fill(r.spacing, &mut positions);
+        velocities.resize(positions.len(), block.velocity);
+        if let Some(message) = wrong_sides(boundary, &positions[first..], side_tolerance(r)) {
+            problems.push(
+                format!("blocks[{i}].region"),
+                format!("{}: {message}", block.region),
+            );
+        }
+    }
+    problems.into_result()?;
+    Ok((positions, velocities))
+}
+
+/// Every emitter's nozzle, its centre and rim, must lie on the fluid's side of every collider.
+fn check_emitters(scene: &Scene, boundary: &Boundary) -> Result<()> {
+    let mut problems = Problems::default();
+    let tolerance = side_tolerance(&scene.resolution());
+    for (i, e) in scene.emitters.iter().enumerate() {
+        let (u, v) = e.direction.normalize().any_orthonormal_pair();
+        let rim = (0..16).map(|k| {
+            let (sin, cos) = (std::f32::consts::TAU * k as f32 / 16.0).sin_cos();
+            e.origin + (u * cos + v * sin) * e.radius
+        });
+        let nozzle: Vec<Vec3> = std::iter::once(e.origin).chain(rim).collect();
+        if let Some(message) = wrong_sides(boundary, &nozzle, tolerance) {
+            problems.push(format!("emitters[{i}].origin"), message);
+        }
+    }
+    problems.into_result()
+}
+
+/// How far (m) a point may lie past a collider's surface before it counts as on the wrong side:
+/// f32 noise only.
+fn side_tolerance(r: &Resolution) -> f32 {
+    1e-4 * r.spacing
+}
+
+/// Says how many of `points` lie on the wrong side of a collider, and where the first is.
+fn wrong_sides(boundary: &Boundary, points: &[Vec3], tolerance: f32) -> Option<String> {
+    use rayon::prelude::*;
+    let wrong: Vec<(usize, usize)> = points
+        .par_iter()
+        .enumerate()
+        .filter_map(|(k, &p)| boundary.wrong_side(p, tolerance).map(|c| (k, c)))
+        .collect();
+    let &(k, c) = wrong.first()?;
+    let side = match boundary.side(c) {
+        crate::boundary::Side::Container => "outside container",
+        crate::boundary::Side::Obstacle => "inside obstacle",
+    };
+    let pose = boundary.pose(c);
+    let show = crate::scene::validate::show_vec;
+    Some(format!(
+        "{} of its {} particles lie on the wrong side of a collider, the first ({}) {side} \
+         colliders[{c}] (at translation {}, rotation {}): fluid must start inside every \
+         container and outside every obstacle",
+        wrong.len(),
+        points.len(),
+        show(points[k]),
+        show(pose.translation),
+        show(pose.rotation.to_scaled_axis()),
+    ))
+}
+
 /// The colliders' boundary particles when the scene asks for them.
 fn boundary_particles(scene: &Scene, r: &Resolution) -> Result<Option<BoundaryParticles>> {
     if scene.boundary != BoundaryModel::Particles {
@@ -429,7 +569,7 @@ fn boundary_particles(scene: &Scene, r: &Resolution) -> Result<Option<BoundaryPa
 fn too_many(n: usize, max: usize) -> SphError {
     SphError::argument(
         "particles",
-        format!("{n} particles would exceed max_particles = {max}"),
+        format!("{n} particles, boundary particles included, would exceed max_particles = {max}"),
     )
 }
 
@@ -448,7 +588,7 @@ fn check_all(name: &'static str, values: &[Vec3]) -> Result<()> {
             name,
             format!(
                 "entry {i} is {}: values must be finite and within ±{limit:e}",
-                values[i]
+                crate::scene::validate::show_vec(values[i])
             ),
         )),
     }

@@ -213,10 +213,19 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
                 cohesion_acc += (cohesion + curvature) * correction;
             }
         }
-        if PRESSURE != NO_PRESSURE
-            && let Some(b) = &c.boundary
-        {
-            pressure_acc += boundary_pressure_acceleration(b, &k.density, i, xi, p_over_rho2);
+        if let Some(b) = &c.boundary {
+            // The walls push with the gradient the fluid pushes with: the spiky one under
+            // Müller's force (with the density kernel's, a tank at rest gained energy for ever:
+            // 0.66 J in 1 s of 8,000 particles).
+            if PRESSURE == SPIKY {
+                pressure_acc += boundary_pressure_acceleration(i, xi, p_over_rho2, b, |r, r2| {
+                    k.spiky.gradient_r2(r, r2)
+                });
+            } else if PRESSURE == MONAGHAN {
+                pressure_acc += boundary_pressure_acceleration(i, xi, p_over_rho2, b, |r, r2| {
+                    k.density.gradient_r2(r, r2)
+                });
+            }
         }
         if SURFACE == COLOUR_FIELD {
             force += colour.force(&tension);
@@ -227,17 +236,18 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
 }
 
 /// The walls' push on fluid particle `i`: `−Σ_b Ψ_b (p_i/ρ_i²) ∇W_ib` (Akinci et al. 2012,
-/// eq. 10), the pressure of the missing fluid mirrored from the particle's own.
+/// eq. 10), the pressure of the missing fluid mirrored from the particle's own, with the
+/// kernel gradient `grad(r⃗, r²)`.
 #[inline]
-pub(crate) fn boundary_pressure_acceleration(
-    b: &BoundaryView,
-    w: &crate::kernel::DensityKernel,
+fn boundary_pressure_acceleration(
     i: usize,
     xi: Vec3,
     p_over_rho2: f32,
+    b: &BoundaryView,
+    grad: impl Fn(Vec3, f32) -> Vec3,
 ) -> Vec3 {
     let mut sum = Vec3::ZERO;
-    b.for_each_near(i, xi, |s, r, r2| sum += w.gradient_r2(r, r2) * b.psi[s]);
+    b.for_each_near(i, xi, |s, r, r2| sum += grad(r, r2) * b.psi[s]);
     sum * -p_over_rho2
 }
 
@@ -274,7 +284,8 @@ pub(crate) fn advance_positions(dt: f32, x: &[Vec3], v: &[Vec3], out: &mut [Vec3
         .for_each(|(i, xo)| *xo = x[i] + v[i] * dt);
 }
 
-/// Pushes every particle out of the colliders at their poses after the step.
+/// Pushes every particle out of the colliders at their poses after the step, noting in
+/// `touched` which it moved.
 pub(crate) fn collide(
     boundary: &Boundary,
     poses: &[Pose],
@@ -282,10 +293,12 @@ pub(crate) fn collide(
     h: f32,
     x: &mut [Vec3],
     v: &mut [Vec3],
+    touched: &mut [bool],
 ) {
     x.par_iter_mut()
         .zip(v.par_iter_mut())
-        .for_each(|(x, v)| boundary.resolve(poses, radius, h, x, v));
+        .zip(touched.par_iter_mut())
+        .for_each(|((x, v), t)| *t = boundary.resolve(poses, radius, h, x, v));
 }
 
 /// The largest length of any vector (0 for none).

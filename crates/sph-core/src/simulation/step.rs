@@ -8,6 +8,7 @@ use super::workspace::permute;
 use crate::error::{Result, SphError};
 use crate::forces::{SurfaceTension, SurfaceTensionModel};
 use crate::math::Vec3;
+use crate::scene::validate::{show, show64};
 use crate::timestep::{TimeStepLimit, tightest};
 
 /// The share of a particle's radius the projection keeps it off a wall when boundary particles
@@ -28,12 +29,12 @@ impl Simulation {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SphError::argument(
                 "dt",
-                format!("must be a finite number > 0 s, got {dt}"),
+                format!("must be a finite number > 0 s, got {}", show(dt)),
             ));
         }
         self.prepare();
         self.check_fixed_dt(dt)?;
-        self.finish(dt, TimeStepLimit::Fixed)?;
+        self.finish(dt, self.time + dt as f64, TimeStepLimit::Fixed)?;
         self.diagnostics.substeps = 1;
         Ok(&self.diagnostics)
     }
@@ -43,7 +44,7 @@ impl Simulation {
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(SphError::argument(
                 "duration",
-                format!("must be a finite number ≥ 0 s, got {duration}"),
+                format!("must be a finite number ≥ 0 s, got {}", show64(duration)),
             ));
         }
         self.advance_to(self.time + duration)
@@ -67,26 +68,85 @@ impl Simulation {
             return Err(SphError::argument(
                 "target",
                 format!(
-                    "must be finite and not before the current time {} s, got {target}",
-                    self.time
+                    "must be finite and not before the current time {} s, got {}",
+                    show64(self.time),
+                    show64(target)
                 ),
             ));
         }
+        let time = &self.scene.time;
+        let (min_dt, max_substeps) = (time.min_dt, time.max_substeps);
         let mut substeps = 0u32;
         while target - self.time > SNAP * target.abs().max(1.0) {
+            self.diagnostics.substeps = substeps;
             if !keep_going() {
-                self.diagnostics.substeps = substeps;
                 return Ok(&self.diagnostics);
+            }
+            if substeps >= max_substeps {
+                return Err(SphError::TooManySubsteps {
+                    substeps,
+                    time: self.time,
+                    target,
+                });
             }
             self.prepare();
             let (limit, dt) = self.adaptive_dt(target - self.time);
-            self.finish(dt, limit)?;
+            if limit != TimeStepLimit::Remaining && dt < min_dt {
+                return Err(SphError::StepTooShort {
+                    time: self.time,
+                    dt,
+                    limit,
+                    min_dt,
+                });
+            }
+            let end = match limit {
+                TimeStepLimit::Remaining => target,
+                _ => self.time + dt as f64,
+            };
+            self.finish(dt, end, limit)?;
             substeps += 1;
         }
         self.time = self.time.max(target);
         self.diagnostics.time = self.time;
         self.diagnostics.substeps = substeps;
         Ok(&self.diagnostics)
+    }
+
+    /// Recomputes [`Simulation::densities`] and [`Simulation::pressures`] at the current
+    /// positions (they are otherwise those of the start of the last step; DFSPH's pressures
+    /// stay the last solve's). Changes nothing else: the next step is the same with or
+    /// without it.
+    pub fn refresh_densities(&mut self) {
+        let ws = &mut self.ws;
+        ws.grid.rebuild(&self.positions);
+        permute(ws.grid.order(), &self.positions, &mut ws.positions);
+        ws.lists.build(&ws.grid, &ws.positions);
+        if let Some(b) = &mut self.boundary_particles {
+            b.update(&self.boundary, &ws.positions);
+        }
+        let n = ws.positions.len();
+        ws.densities.resize(n, 0.0);
+        let walls = self.boundary_particles.as_ref().map(|b| b.view());
+        passes::densities(
+            &ws.lists,
+            &ws.positions,
+            &self.kernels,
+            self.resolution.mass,
+            walls,
+            &mut ws.densities,
+        );
+        for (&i, &rho) in ws.grid.order().iter().zip(&ws.densities) {
+            self.densities[i as usize] = rho;
+        }
+        if self.scene.pressure.dfsph().is_none() {
+            let rho0 = self.resolution.rest_density;
+            passes::pressures(
+                &self.scene.pressure,
+                rho0,
+                &self.densities,
+                &mut self.pressures,
+            );
+        }
     }
 
     /// Sorts the particles by cell into the workspace and computes densities and the
@@ -255,7 +315,7 @@ impl Simulation {
 
     /// Integrates (with DFSPH's density solve between the velocity and the position update),
     /// resolves collisions and commits — unless something became non-finite.
-    fn finish(&mut self, dt: f32, limit: TimeStepLimit) -> Result<()> {
+    fn finish(&mut self, dt: f32, end: f64, limit: TimeStepLimit) -> Result<()> {
         // DFSPH's longest stable step, for the share of leftover compression this one removes.
         let natural = self.scene.pressure.dfsph().map(|_| {
             tightest(&self.current_limits())
@@ -314,12 +374,9 @@ impl Simulation {
         self.boundary.advanced_poses(dt, &mut ws.next_poses);
         if !self.boundary.is_empty() {
             let r = &self.resolution;
-            // Boundary particles hold the fluid off the wall at about its radius; the projection
-            // only catches what gets past them, so it must not clip the fluid's rest position.
-            let radius = match self.boundary_particles {
-                Some(_) => PROJECTION_WITH_PARTICLES * r.radius,
-                None => r.radius,
-            };
+            let radius = self.projection_radius();
+            let ws = &mut self.ws;
+            ws.touched.resize(n, false);
             passes::collide(
                 &self.boundary,
                 &ws.next_poses,
@@ -327,11 +384,32 @@ impl Simulation {
                 r.support_radius,
                 &mut ws.next_positions,
                 &mut ws.next_velocities,
+                &mut ws.touched,
             );
+            ws.parted.resize(n, Vec3::ZERO);
+            crate::boundary::part(
+                &ws.lists,
+                &ws.ids,
+                &ws.touched,
+                crate::boundary::PARTING * r.spacing,
+                &ws.next_positions,
+                &mut ws.parted,
+            );
+            std::mem::swap(&mut ws.next_positions, &mut ws.parted);
         }
         self.check_finite()?;
-        self.commit(dt, limit);
+        self.commit(dt, end, limit);
         Ok(())
+    }
+
+    /// How far (m) the projection keeps a particle's centre off a wall. Boundary particles hold
+    /// the fluid off the wall at about its radius; the projection only catches what gets past
+    /// them, so it must not clip the fluid's rest position.
+    pub(super) fn projection_radius(&self) -> f32 {
+        match self.boundary_particles {
+            Some(_) => PROJECTION_WITH_PARTICLES * self.resolution.radius,
+            None => self.resolution.radius,
+        }
     }
 
     fn check_finite(&self) -> Result<()> {
@@ -355,7 +433,7 @@ impl Simulation {
         Ok(())
     }
 
-    fn commit(&mut self, dt: f32, limit: TimeStepLimit) {
+    fn commit(&mut self, dt: f32, end: f64, limit: TimeStepLimit) {
         self.update_collider_forces();
         let ws = &mut self.ws;
         std::mem::swap(&mut self.positions, &mut ws.next_positions);
@@ -367,7 +445,8 @@ impl Simulation {
             std::mem::swap(&mut self.warm_start, &mut ws.warm_start);
         }
         self.boundary.commit_poses(&ws.next_poses);
-        self.time += dt as f64;
+        self.time = end;
+        self.max_acceleration = passes::max_length(&ws.accelerations);
         let n = ws.positions.len();
         let d = &mut self.diagnostics;
         d.mean_neighbours = if n > 0 {
@@ -447,12 +526,20 @@ impl Simulation {
         let mut v = std::mem::take(&mut self.ws.next_velocities);
         x.clear();
         v.clear();
+        let samples = self.boundary_particles.as_ref().map_or(0, |b| b.len());
         for e in &mut self.emitters {
             let room = self
                 .scene
                 .max_particles
-                .saturating_sub(self.positions.len() + x.len());
-            e.emit(self.time, dt, room, &mut x, &mut v);
+                .saturating_sub(self.positions.len() + samples + x.len());
+            e.emit(self.time, dt, room, &self.positions, &mut x, &mut v);
+        }
+        // Through the same contact as the rest: a step never ends with a particle inside a
+        // collider, however the nozzle stands.
+        let radius = self.projection_radius();
+        let h = self.resolution.support_radius;
+        for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+            self.boundary.resolve(&self.ws.next_poses, radius, h, x, v);
         }
         self.append(&x, &v);
         self.diagnostics.emitted += x.len();

@@ -23,6 +23,10 @@ pub(crate) struct Workspace {
     pub next_positions: Vec<Vec3>,
     pub next_velocities: Vec<Vec3>,
     pub next_poses: Vec<Pose>,
+    /// Whether the projection moved each particle this step, and the positions after parting
+    /// the particles it brought together.
+    pub touched: Vec<bool>,
+    pub parted: Vec<Vec3>,
     /// DFSPH: the last step's density-solve pressures (Pa) in this step's order (this step's
     /// after its solve), its solver arrays and what its two solves reported.
     pub warm_start: Vec<f32>,

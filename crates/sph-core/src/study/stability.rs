@@ -14,6 +14,7 @@ use crate::forces::{SurfaceTension, SurfaceTensionModel, Viscosity};
 use crate::kernel::Cohesion;
 use crate::pressure::{Muller2003, PressureModel};
 use crate::scene::{Block, Fluid};
+use crate::timestep::MAX_ACOUSTIC_CFL;
 use crate::timestep::{TimeStepLimit, tightest};
 use crate::{Scene, Simulation, Vec3};
 use rayon::prelude::*;
@@ -149,12 +150,22 @@ fn in_tank(sim: &Simulation) -> bool {
         .all(|p| p.cmpge(Vec3::ZERO).all() && p.cmple(tank_max()).all())
 }
 
-/// Total kinetic plus gravitational energy above the floor, plus the cohesion's pair
-/// potential with Akinci's surface tension, J.
-fn energy(sim: &Simulation) -> f64 {
-    let m = f64::from(sim.resolution().mass);
+/// Total kinetic plus gravitational energy above the floor, plus the energy compression stores
+/// at the current positions (boundary particles leave the first layer a few tenths of a percent
+/// off rest density, and at `k = 10⁶` that stores as much as the block's fall could release),
+/// plus the cohesion's pair potential with Akinci's surface tension, J.
+fn energy(sim: &mut Simulation) -> f64 {
+    sim.refresh_densities();
+    let r = sim.resolution();
+    let m = f64::from(r.mass);
     let potential: f64 = sim.positions().iter().map(|p| m * G * f64::from(p.y)).sum();
-    potential + sim.diagnostics().kinetic_energy + cohesion_energy(sim)
+    let pressure = &sim.scene().pressure;
+    let internal: f64 = sim
+        .densities()
+        .iter()
+        .map(|&rho| m * pressure.internal_energy(rho, r.rest_density).unwrap_or(0.0))
+        .sum();
+    potential + internal + sim.diagnostics().kinetic_energy + cohesion_energy(sim)
 }
 
 /// `Σ_pairs φ(r)` with `φ(r) = −γ m² ∫_r^h C(s) ds`, the potential of Akinci's cohesion force,
@@ -215,16 +226,16 @@ impl CohesionTable {
 /// Runs one trial.
 pub fn run_trial(knobs: Knobs, stepping: Stepping) -> Result<Trial, SphError> {
     let scene = tank(&knobs);
-    // Müller's force has no potential: bound by the surface energy the block could release.
-    let sigma = scene
-        .surface_tension
-        .filter(|s| s.model == SurfaceTensionModel::Muller2003)
-        .map_or(0.0, |s| f64::from(s.sigma));
+    // Müller's force has no potential, nor has Akinci's curvature term (only the cohesion
+    // has): bound by the surface energy the block could release. Against boundary particles
+    // the curvature term of 100 × water's tension turned 2 % of MgH/2 of it into motion in the
+    // first 0.02 s.
+    let sigma = scene.surface_tension.map_or(0.0, |s| f64::from(s.sigma));
     let mut sim = Simulation::new(scene)?;
     let count = sim.len();
     let m = f64::from(sim.resolution().mass) * count as f64;
     let scale = 0.5 * m * G * f64::from(SIDE);
-    let bound = energy(&sim) + sigma * 6.0 * f64::from(SIDE * SIDE);
+    let bound = energy(&mut sim) + sigma * 6.0 * f64::from(SIDE * SIDE);
     let (mut gain, mut max_speed, mut max_kinetic) = (f64::NEG_INFINITY, 0.0f32, 0.0f64);
     let verdict = 'run: {
         for check in 1..=CHECKS {
@@ -260,7 +271,7 @@ pub fn run_trial(knobs: Knobs, stepping: Stepping) -> Result<Trial, SphError> {
                     reason: format!("a particle left the tank by t = {} s", sim.time()),
                 };
             }
-            gain = gain.max((energy(&sim) - bound) / scale);
+            gain = gain.max((energy(&mut sim) - bound) / scale);
             max_speed = max_speed.max(sim.diagnostics().max_speed);
             max_kinetic = max_kinetic.max(sim.diagnostics().kinetic_energy);
             if gain > ENERGY_SLACK + KINETIC_SLACK * max_kinetic / scale {
@@ -337,7 +348,7 @@ pub fn adaptive_grid() -> Vec<(Knobs, Stepping)> {
     let mut grid = Vec::new();
     for stiffness in [1.0, 1e2, 1e4, 1e6] {
         for viscosity in [0.0, 1.0, 1e3] {
-            for cfl in [0.1, 0.4, 1.0] {
+            for cfl in [0.1, 0.4, MAX_ACOUSTIC_CFL] {
                 for (tension, tension_model) in tensions {
                     let knobs = Knobs {
                         stiffness,
@@ -397,7 +408,7 @@ pub fn critical_cfl(stiffness: f32) -> Result<CriticalCfl, SphError> {
     let knobs = Knobs {
         stiffness,
         viscosity: 1.0,
-        cfl: 1.0,
+        cfl: MAX_ACOUSTIC_CFL,
         tension: 0.0,
         tension_model: SurfaceTensionModel::Muller2003,
     };
@@ -416,7 +427,7 @@ pub fn critical_cfl(stiffness: f32) -> Result<CriticalCfl, SphError> {
         }
         let steps = (0.1 / f64::from(dt)).ceil() as u64;
         let m = f64::from(sim.resolution().mass) * sim.len() as f64;
-        let bound = energy(&sim) + ENERGY_SLACK * 0.5 * m * G * f64::from(SIDE);
+        let bound = energy(&mut sim) + ENERGY_SLACK * 0.5 * m * G * f64::from(SIDE);
         for _ in 0..steps {
             match sim.step(dt) {
                 Ok(_) => {}
@@ -425,7 +436,7 @@ pub fn critical_cfl(stiffness: f32) -> Result<CriticalCfl, SphError> {
                 }
                 Err(e) => return Err(e),
             }
-            if !in_tank(&sim) || energy(&sim) > bound {
+            if !in_tank(&sim) || energy(&mut sim) > bound {
                 return Ok(false);
             }
         }
