@@ -86,6 +86,7 @@ fn phases(c: &mut Criterion) {
                 boundary: None,
                 mass: r.mass,
                 mu: sim.scene().viscosity.map_or(0.0, |v| v.mu),
+                artificial: None,
                 surface_tension: tension,
                 normals: &[],
                 rest_density: sim.resolution().rest_density,

@@ -15,7 +15,7 @@ pub use fluid::{DEFAULT_SPACING, Fluid, Resolution, lattice_gradient_factor, lat
 
 use crate::boundary::{BoundaryModel, Collider};
 use crate::error::SphError;
-use crate::forces::{Interaction, SurfaceTension, Viscosity};
+use crate::forces::{ArtificialViscosity, Interaction, SurfaceTension, Viscosity};
 use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
 use crate::pressure::{PressureForce, PressureModel};
@@ -65,6 +65,9 @@ pub struct Scene {
     /// Viscosity, if on.
     #[serde(default)]
     pub viscosity: Option<Viscosity>,
+    /// Monaghan's artificial viscosity between approaching particles, if on (state equations).
+    #[serde(default)]
+    pub artificial_viscosity: Option<ArtificialViscosity>,
     /// Surface tension, if on.
     #[serde(default)]
     pub surface_tension: Option<SurfaceTension>,
@@ -113,6 +116,7 @@ impl Default for Scene {
             pressure: PressureModel::default(),
             pressure_force: PressureForce::default(),
             viscosity: None,
+            artificial_viscosity: None,
             surface_tension: None,
             interaction: None,
             gravity: default_gravity(),
@@ -215,6 +219,16 @@ impl Scene {
         }
         if let Some(v) = &self.viscosity {
             v.validate(&mut p);
+        }
+        if let Some(a) = &self.artificial_viscosity {
+            a.validate(&mut p);
+            if self.pressure.speed_of_sound().is_none() {
+                p.push(
+                    "artificial_viscosity",
+                    "scales with a state equation's speed of sound, which DFSPH has none of; \
+                     leave it out (DFSPH holds density without bouncing)",
+                );
+            }
         }
         if let Some(s) = &self.surface_tension {
             s.validate(&mut p);
@@ -358,7 +372,7 @@ impl Scene {
     /// keep them [`RESOLVED`] of the spacing `d` (m) apart or finer wherever it puts fluid or
     /// a collider's frame.
     fn validate_reach(&self, d: f32, p: &mut Problems) {
-        let farthest = d / (RESOLVED * f32::EPSILON);
+        let farthest = RESOLVED * d / f32::EPSILON;
         let mut check = |field: String, reach: f32| {
             if reach > farthest {
                 p.push(

@@ -6,8 +6,8 @@ use super::Kernels;
 pub use super::boundary_particles::BoundaryView;
 use crate::boundary::Boundary;
 use crate::forces::{
-    ColourField, Interaction, SurfaceTension, SurfaceTensionModel, pressure_acceleration,
-    pressure_force, viscosity_force,
+    ColourField, Interaction, SurfaceTension, SurfaceTensionModel, monaghan_pi,
+    pressure_acceleration, pressure_force, viscosity_force,
 };
 use crate::kernel::Kernel;
 use crate::math::{Pose, Vec3};
@@ -72,6 +72,8 @@ pub struct ForceInputs<'a> {
     pub mass: f32,
     /// Dynamic viscosity, Pa·s (0: off).
     pub mu: f32,
+    /// Monaghan's `α c h` (m²/s), if artificial viscosity is on.
+    pub artificial: Option<f32>,
     /// Surface tension, if on.
     pub surface_tension: Option<SurfaceTension>,
     /// Akinci's normals `h Σ m/ρ_j ∇W_poly6` ([`surface_normals`]); read only with that model.
@@ -158,6 +160,7 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
     // Akinci's forces are in newtons; divided by the mass they are accelerations.
     let gamma = k.cohesion.gamma(tension.sigma, c.rest_density);
     let gamma_m = gamma * c.mass;
+    let h2 = k.density.support() * k.density.support();
     out.par_iter_mut().enumerate().for_each(|(i, a)| {
         let (xi, vi, pi, rho_i) = (
             c.positions[i],
@@ -196,6 +199,17 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
                     k.viscosity.laplacian_at(d),
                 );
             }
+            if let Some(alpha_c_h) = c.artificial {
+                let pi = monaghan_pi(
+                    alpha_c_h,
+                    r,
+                    r2,
+                    vi - c.velocities[j],
+                    0.5 * (rho_i + rho_j),
+                    h2,
+                );
+                pressure_acc -= k.density.gradient_r2(r, r2) * (c.mass * pi);
+            }
             if SURFACE == COLOUR_FIELD {
                 colour.add(
                     c.mass / rho_j,
@@ -224,6 +238,14 @@ fn accelerations_with<const PRESSURE: u8, const VISCOSITY: bool, const SURFACE: 
             } else if PRESSURE == MONAGHAN {
                 pressure_acc += boundary_pressure_acceleration(i, xi, p_over_rho2, b, |r, r2| {
                     k.density.gradient_r2(r, r2)
+                });
+            }
+            // The walls damp impacts too (Akinci et al. 2012, eq. 11, with the sample's Ψ for
+            // its mass): else a particle that reaches a dry floor bounces off it.
+            if let Some(alpha_c_h) = c.artificial {
+                b.for_each_near(i, xi, |s, r, r2| {
+                    let pi = monaghan_pi(alpha_c_h, r, r2, vi - b.velocities[s], rho_i, h2);
+                    pressure_acc -= k.density.gradient_r2(r, r2) * (b.psi[s] * pi);
                 });
             }
         }

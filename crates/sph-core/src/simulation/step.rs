@@ -242,6 +242,10 @@ impl Simulation {
             boundary: walls,
             mass: r.mass,
             mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
+            artificial: self.scene.artificial_viscosity.and_then(|a| {
+                let c = self.scene.pressure.speed_of_sound()?;
+                Some(a.alpha * c * r.support_radius)
+            }),
             surface_tension: self.scene.surface_tension,
             normals: &ws.normals,
             rest_density: r.rest_density,
