@@ -3,14 +3,25 @@
 
 use super::Findings;
 use sph_core::boundary::BoundaryModel;
+use sph_core::kernel::SmoothingKernel;
 use sph_core::study::pareto::best_within;
 use sph_core::study::stability::{Stepping, Trial, Verdict};
 use sph_core::study::{Extent, Metric, Outcome};
 use std::fmt::Write;
 use std::path::PathBuf;
 
-const COLUMNS: &str = "label,benchmark,resolution,solver,cfl,support_ratio,boundary,particles,\
-spacing_m,simulated_s,steps,wall_s,wall_per_simulated_s,particle_steps_per_s,peak_memory_bytes";
+const COLUMNS: &str = "label,benchmark,resolution,solver,cfl,support_ratio,boundary,kernel,\
+particles,spacing_m,simulated_s,steps,wall_s,wall_per_simulated_s,particle_steps_per_s,\
+peak_memory_bytes";
+
+fn kernel_name(k: Option<SmoothingKernel>) -> &'static str {
+    match k {
+        None => "default",
+        Some(SmoothingKernel::Poly6) => "poly6",
+        Some(SmoothingKernel::CubicSpline) => "cubic_spline",
+        Some(SmoothingKernel::WendlandC2) => "wendland_c2",
+    }
+}
 
 fn boundary_name(b: BoundaryModel) -> &'static str {
     match b {
@@ -30,7 +41,7 @@ pub fn csv(outcomes: &[Outcome]) -> String {
         let c = &o.case;
         let _ = write!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.0},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.0},{}",
             c.label(),
             c.benchmark.name(),
             c.resolution,
@@ -38,6 +49,7 @@ pub fn csv(outcomes: &[Outcome]) -> String {
             c.cfl,
             c.support_ratio,
             boundary_name(c.boundary),
+            kernel_name(c.kernel),
             o.particles,
             o.spacing,
             o.simulated,

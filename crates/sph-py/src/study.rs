@@ -21,7 +21,7 @@ pub(crate) fn run_study_case(py: Python<'_>, case: &str) -> PyResult<String> {
         raise(
             py,
             "ConfigError",
-            format!("invalid study case: {e} (fields: benchmark, resolution, solver, cfl, support_ratio, boundary, surface_tension)"),
+            format!("invalid study case: {e} (fields: benchmark, resolution, solver, cfl, support_ratio, boundary, surface_tension, kernel)"),
         )
     })?;
     let outcome = py

@@ -16,6 +16,7 @@ pub mod stability;
 use crate::boundary::BoundaryModel;
 use crate::error::SphError;
 use crate::forces::SurfaceTensionModel;
+use crate::kernel::SmoothingKernel;
 use crate::pressure::{Dfsph, Muller2003, PressureModel, Tait};
 use crate::scene::validate::Problems;
 use crate::{Scene, Simulation};
@@ -134,12 +135,9 @@ impl Solver {
         }
     }
 
-    /// The boundary model the solver is meant for: DFSPH needs boundary particles to see walls.
-    pub fn default_boundary(self) -> BoundaryModel {
-        match self {
-            Self::DfsphLoose | Self::DfsphTight => BoundaryModel::Particles,
-            _ => BoundaryModel::Collide,
-        }
+    /// Whether the solver can do without boundary particles (DFSPH cannot see walls without).
+    pub fn can_collide(self) -> bool {
+        !matches!(self, Self::DfsphLoose | Self::DfsphTight)
     }
 }
 
@@ -161,6 +159,9 @@ pub struct Case {
     pub boundary: BoundaryModel,
     /// The surface tension model of the drops (ignored by the others, which have none).
     pub surface_tension: SurfaceTensionModel,
+    /// The kernel of density and pressure; the scene's default (Wendland C2) when absent.
+    #[serde(default)]
+    pub kernel: Option<SmoothingKernel>,
 }
 
 impl Case {
@@ -172,8 +173,9 @@ impl Case {
             solver,
             cfl: 0.4,
             support_ratio: 2.0,
-            boundary: solver.default_boundary(),
+            boundary: BoundaryModel::default(),
             surface_tension: SurfaceTensionModel::Akinci2013,
+            kernel: None,
         }
     }
 
@@ -195,7 +197,8 @@ impl Case {
     }
 
     /// A short label naming every knob that applies, e.g. `dam_break/12/tait/cfl0.4/h2/collide`
-    /// or `droplet/7/tait/cfl0.4/h2/akinci2013`.
+    /// or `droplet/7/tait/cfl0.4/h2/akinci2013`, with the kernel last when it is not the
+    /// default (`…/particles/cubic_spline`).
     pub fn label(&self) -> String {
         let boundary = match (self.benchmark.has_walls(), self.boundary) {
             (true, BoundaryModel::Collide) => "collide",
@@ -205,8 +208,14 @@ impl Case {
                 SurfaceTensionModel::Akinci2013 => "akinci2013",
             },
         };
+        let kernel = match self.kernel {
+            None => "",
+            Some(SmoothingKernel::Poly6) => "/poly6",
+            Some(SmoothingKernel::CubicSpline) => "/cubic_spline",
+            Some(SmoothingKernel::WendlandC2) => "/wendland_c2",
+        };
         format!(
-            "{}/{}/{}/cfl{}/h{}/{}",
+            "{}/{}/{}/cfl{}/h{}/{}{kernel}",
             self.benchmark.name(),
             self.resolution,
             self.solver.name(),
@@ -233,6 +242,7 @@ impl Case {
         scene.fluid.support_ratio = self.support_ratio;
         scene.time.cfl = self.cfl;
         scene.boundary = self.boundary;
+        scene.fluid.kernel = self.kernel;
         if let Some(tension) = &mut scene.surface_tension {
             tension.model = self.surface_tension;
         }
@@ -441,8 +451,9 @@ pub enum Extent {
 
 /// The cases of a study: for each benchmark every solver at three resolutions with the other
 /// knobs at their defaults, then, at the middle resolution, each knob moved away from its
-/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, boundary particles for the state
-/// equations or, for the drops, the other surface tension model).
+/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, the poly6 and cubic spline
+/// kernels, the projection instead of boundary particles for the state equations or, for the
+/// drops, the other surface tension model).
 pub fn grid(extent: Extent) -> Vec<Case> {
     let mut cases = Vec::new();
     for benchmark in Benchmark::ALL {
@@ -475,11 +486,17 @@ fn variations(base: Case) -> Vec<Case> {
             ..base
         });
     }
+    for kernel in [SmoothingKernel::Poly6, SmoothingKernel::CubicSpline] {
+        out.push(Case {
+            kernel: Some(kernel),
+            ..base
+        });
+    }
     if base.benchmark.has_walls() {
         // DFSPH needs boundary particles (the scene refuses it otherwise).
-        if base.boundary == BoundaryModel::Collide {
+        if base.solver.can_collide() {
             out.push(Case {
-                boundary: BoundaryModel::Particles,
+                boundary: BoundaryModel::Collide,
                 ..base
             });
         }

@@ -11,7 +11,7 @@ executor for a cluster).
 ['front_past_ritter', 'front_rms', 'height_rms']
 
 Each case is a dict with ``benchmark``, ``resolution``, ``solver``, ``cfl``, ``support_ratio``,
-``boundary`` and ``surface_tension``; each result a dict with the case, ``particles``,
+``boundary``, ``surface_tension`` and ``kernel`` (``None`` for the default); each result a dict with the case, ``particles``,
 ``spacing``, ``simulated`` (s), ``steps``, ``wall_seconds``, ``peak_memory_bytes``,
 ``metrics`` (name to error) and ``failure``, plus ``wall_per_simulated`` and
 ``particle_steps_per_second``. Runs are deterministic: everything but the three costs is the
@@ -96,7 +96,7 @@ def write_csv(results: List[Dict[str, Any]], path: Union[str, "os.PathLike[str]"
     """Writes one row per result: the case's knobs, the costs, then every metric."""
     metrics = sorted({m for r in results for m in r["metrics"]})
     knobs = ["benchmark", "resolution", "solver", "cfl", "support_ratio", "boundary"]
-    knobs.append("surface_tension")
+    knobs += ["surface_tension", "kernel"]
     columns = knobs + ["particles", "steps", "simulated"] + list(COST_KEYS) + metrics
     folder = os.path.dirname(os.fspath(path))
     if folder:
@@ -105,7 +105,7 @@ def write_csv(results: List[Dict[str, Any]], path: Union[str, "os.PathLike[str]"
         writer = csv.writer(f)
         writer.writerow(columns + ["failure"])
         for r in results:
-            row = [r["case"][k] for k in knobs]
+            row = [r["case"].get(k) for k in knobs]
             row += [r[k] for k in ["particles", "steps", "simulated", *COST_KEYS]]
             row += [r["metrics"].get(m, "") for m in metrics]
             writer.writerow(row + [r["failure"] or ""])
