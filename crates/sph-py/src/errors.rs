@@ -24,7 +24,9 @@ fn sph_class(e: &SphError) -> &'static str {
         SphError::InvalidScene(_) | SphError::Parse { .. } => "ConfigError",
         SphError::Io { .. } => "FileError",
         SphError::UnstableTimeStep { .. } => "TimeStepError",
-        SphError::NonFinite { .. } => "SimulationError",
+        SphError::NonFinite { .. }
+        | SphError::StepTooShort { .. }
+        | SphError::TooManySubsteps { .. } => "SimulationError",
         SphError::InvalidArgument { .. } => "ArgumentError",
         _ => "SphError",
     }

@@ -350,15 +350,19 @@ def test_calls_while_another_thread_steps_raise_instead_of_waiting_or_crashing()
     worker.start()
     time.sleep(0.2)
     busy = 0
-    for call in (lambda: s.positions, lambda: len(s), lambda: sphfluid.surface(s)):
+    for call in (lambda: s.positions, lambda: sphfluid.surface(s)):
         try:
             call()
         except sphfluid.SimulationError as e:
             assert "busy" in str(e)
             busy += 1
+    # Issue 13, item 12: the count, the time and the summary answer while it steps, as of the
+    # start of the call in hand.
+    assert len(s) == 8000 and s.time == 0.0 and "particles=8000" in repr(s)
+    assert worker.is_alive(), "the step ended before the calls could see it busy"
     worker.join()
-    assert busy == 3, "the calls did not see the simulation busy"
-    assert s.time == pytest.approx(0.2) and len(s.positions) == len(s)
+    assert busy == 2, "the calls did not see the simulation busy"
+    assert s.time == 0.2 and len(s.positions) == len(s)
 
 
 def test_ctrl_c_stops_advance_between_substeps():
@@ -412,10 +416,40 @@ def test_dfsph_with_boundary_particles_reports_its_solves_and_the_walls_force():
     assert forces[0, 1] < 0
 
 
-def test_collide_boundaries_feel_no_force(sim):
+def test_collide_boundaries_feel_no_force():
+    sim = sphfluid.Simulation(sphfluid.Scene.from_dict({**SMALL, "boundary": "collide"}))
     sim.advance(0.01)
     assert not sim.collider_forces.any()
     assert sim.boundary_particle_count == 0
+
+
+def test_issue_13_bad_budgets_and_endless_work_raise_config_errors():
+    emitter = {
+        "origin": [0.05, 0.15, 0.05],
+        "direction": [0, -1, 0],
+        "radius": 0.01,
+        "speed": 0.5,
+        "max_particles": 2**64 - 10,
+    }
+    with pytest.raises(sphfluid.ConfigError, match=r"emitters\[0\]\.max_particles"):
+        sphfluid.Simulation(sphfluid.Scene.from_dict({**SMALL, "emitters": [emitter]}))
+    wide = {**SMALL, "fluid": {"spacing": 0.01, "support_radius": 1e12}}
+    with pytest.raises(sphfluid.ConfigError, match="support_radius"):
+        sphfluid.Simulation(sphfluid.Scene.from_dict(wide))
+    loud = {**SMALL, "pressure": {"model": "tait", "speed_of_sound": 1e12, "gamma": 7.0}}
+    with pytest.raises(sphfluid.ConfigError, match="min_dt"):
+        sphfluid.Simulation(sphfluid.Scene.from_dict(loud))
+
+
+def test_issue_13_advance_ends_on_its_target_and_every_call_is_bounded(sim):
+    sim.advance(0.5)
+    assert sim.time == 0.5
+    bounded = sphfluid.Simulation(
+        sphfluid.Scene.from_dict({**SMALL, "time": {"max_substeps": 10}})
+    )
+    with pytest.raises(sphfluid.SimulationError, match="max_substeps"):
+        bounded.advance(1.0)
+    assert bounded.diagnostics["steps"] == 10
 
 
 def _cheap_cases():
@@ -426,7 +460,10 @@ def _cheap_cases():
     chosen = []
     for benchmark, solver in picks:
         mine = [c for c in cases if c["benchmark"] == benchmark and c["solver"] == solver]
-        chosen.append(min(mine, key=lambda c: c["resolution"]))
+        chosen.append(dict(min(mine, key=lambda c: c["resolution"])))
+    # The coarsest drop oscillates cleanly enough to measure with the cubic spline, not with
+    # the default kernel (the intervals between its extrema vary by 63 %).
+    chosen[2]["kernel"] = "cubic_spline"
     return chosen
 
 

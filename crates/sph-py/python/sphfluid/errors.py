@@ -28,7 +28,9 @@ class TimeStepError(SphError, ValueError):
 
 
 class SimulationError(SphError, RuntimeError):
-    """A step that produced non-finite values; it was undone."""
+    """A step that produced non-finite values (it was undone), an ``advance`` that needed steps
+    below ``time.min_dt`` or more than ``time.max_substeps`` (the simulation stays at its last
+    substep), or a call made while another thread steps the simulation."""
 
 
 class NoAdapterError(SphError, RuntimeError):
