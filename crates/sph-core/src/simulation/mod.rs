@@ -10,7 +10,7 @@ pub mod passes;
 mod step;
 mod workspace;
 
-pub use checkpoint::Checkpoint;
+pub use checkpoint::{Checkpoint, MAX_TIME};
 pub use dfsph::SolveReport;
 pub use diagnostics::Diagnostics;
 
