@@ -315,9 +315,17 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
         (&frames_dir, settings.render != RenderMode::None),
         (&particles_dir, settings.export != Export::None),
     ] {
+        if wanted && dir.exists() && !dir.is_dir() {
+            return Err(format!(
+                "{} exists and is not a directory: --out needs a directory (it is created if \
+                 missing)",
+                dir.display()
+            )
+            .into());
+        }
         if wanted {
             std::fs::create_dir_all(dir)
-                .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+                .map_err(|e| format!("cannot create the directory {}: {e}", dir.display()))?;
         }
     }
     let start = Instant::now();

@@ -40,6 +40,10 @@ pub enum SphError {
     /// The scene has fields outside their allowed ranges; all of them are listed.
     #[error("invalid scene: {0}")]
     InvalidScene(FieldErrors),
+    /// A checkpoint holds a state no simulation of its scene could be in; its fields are named
+    /// `checkpoint.FIELD`.
+    #[error("invalid checkpoint: {0}")]
+    InvalidCheckpoint(FieldErrors),
     /// A scene file or string could not be parsed.
     #[error("cannot parse scene ({format}): {message}")]
     Parse {
@@ -75,7 +79,8 @@ pub enum SphError {
     /// A step produced a non-finite position or velocity; the simulation kept its last good state.
     #[error(
         "step at t = {time} s made the {quantity} of particle {id} non-finite; the simulation was \
-         left at its last good state (try a smaller time step or advance())"
+         left at its last good state (after step(), try a smaller step or advance(); after \
+         advance(), the forces overflowed f32: look at the mass, stiffness and speeds)"
     )]
     NonFinite {
         /// The simulated time at the start of the failed step, in seconds.

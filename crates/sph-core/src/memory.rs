@@ -1,6 +1,6 @@
 //! How much memory a scene may take, against what the machine has.
 
-use crate::scene::validate::{Problems, show};
+use crate::scene::validate::{Problems, show_count};
 
 /// Heap a fluid particle takes at most, bytes: its fields, the step's workspace, its
 /// neighbour lists at `h = 2d` and its share of the grid (measured: 275 B with Tait and the
@@ -30,13 +30,13 @@ pub(crate) fn check(fluid: f64, samples: f64, p: &mut Problems) {
             "max_particles",
             format!(
                 "the scene may come to hold {} fluid particles (its blocks, and its emitters up \
-                 to max_particles) and {} boundary particles, about {} GB, more than this \
-                 machine's {} GB: lower max_particles or the emitters' max_particles, or \
+                 to max_particles) and {} boundary particles, about {:.1} GB, more than this \
+                 machine's {:.1} GB: lower max_particles or the emitters' max_particles, or \
                  coarsen the spacing",
-                show(fluid as f32),
-                show(samples as f32),
-                show((need / 1e9) as f32),
-                show((memory / 1e9) as f32)
+                show_count(fluid),
+                show_count(samples),
+                need / 1e9,
+                memory / 1e9
             ),
         );
     }

@@ -417,3 +417,84 @@ fn item_12_numbers_in_messages_have_few_digits() {
         .unwrap_or(0);
     assert!(longest <= 12, "a {longest}-digit number in: {message}");
 }
+
+/// Issue 13's probe: a nozzle as wide as a ball obstacle, centred on the ball, was accepted
+/// (parry projects a ball's centre to NaN, which read as "not inside") and poured onto it.
+#[test]
+fn item_10_a_nozzle_at_an_obstacles_centre_is_refused() {
+    let mut scene = resting_tank(solvers()[1].1);
+    scene.blocks.clear();
+    let centre = Vec3::new(0.05, 0.05, 0.05);
+    scene.colliders.push(Collider::new(
+        Shape::Ball { radius: 0.02 },
+        centre,
+        Side::Obstacle,
+    ));
+    scene.emitters = vec![Emitter {
+        origin: centre,
+        direction: Vec3::NEG_Y,
+        radius: 0.02,
+        speed: 0.5,
+        max_particles: 500,
+        start: 0.0,
+        stop: None,
+    }];
+    refused(scene, "emitters[0].origin");
+}
+
+/// Issue 13's probe: `mass = 1000` kg at a 2 cm spacing passed validation and overflowed the
+/// pressure to a non-finite position on the first substep.
+#[test]
+fn item_7_a_mass_far_from_the_rest_density_is_refused() {
+    for mass in [1000.0, 1e-12, 0.5 * 1e-3] {
+        let mut scene = resting_tank(solvers()[1].1);
+        scene.fluid.mass = Some(mass);
+        let message = refused(scene, "fluid.mass");
+        assert!(message.contains("within 10 %"), "{message}");
+    }
+}
+
+/// The tolerance on a set mass admits `ρ₀d³`, the mass a user takes from the spacing, for every
+/// kernel and every support from 1.8 to 10 spacings (Wendland C2 at 1.7 undersamples its
+/// lattice: `ρ₀d³` is 10.2 % over the calibrated mass there, 26 % at 1.5).
+#[test]
+fn item_7_the_mass_of_a_spacing_cube_of_water_is_accepted() {
+    let kernels = [
+        SmoothingKernel::Poly6,
+        SmoothingKernel::CubicSpline,
+        SmoothingKernel::WendlandC2,
+    ];
+    for kernel in kernels {
+        for ratio in [1.8, 2.0, 2.5, 3.0, 5.0, 10.0] {
+            let mut scene = resting_tank(solvers()[1].1);
+            scene.fluid.kernel = Some(kernel);
+            scene.fluid.support_ratio = ratio;
+            scene.fluid.mass = Some(1000.0 * SPACING.powi(3));
+            if let Err(e) = scene.validate() {
+                panic!("{kernel:?} at h/d = {ratio}: {e}");
+            }
+        }
+    }
+}
+
+/// Issue 13's probe: a checkpoint with one position removed was reported as having too many
+/// velocities, under "invalid scene".
+#[test]
+fn item_8_a_checkpoint_whose_particle_arrays_disagree_names_them_all() {
+    let mut sim = Simulation::new(resting_tank(solvers()[1].1)).unwrap();
+    sim.advance(0.01).unwrap();
+    let c = edited(&sim.checkpoint(), |v| {
+        v["positions"].as_array_mut().unwrap().pop();
+    });
+    match Simulation::from_checkpoint(c) {
+        Err(e @ SphError::InvalidCheckpoint(_)) => {
+            let message = e.to_string();
+            assert!(message.contains("checkpoint.positions"), "{message}");
+            assert!(
+                message.contains("999 positions, 1000 velocities, 1000 ids"),
+                "{message}"
+            );
+        }
+        other => panic!("expected InvalidCheckpoint, got {other:?}"),
+    }
+}

@@ -61,15 +61,8 @@ fn float_array(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
             format!("{name} must have shape (N, 3), got {shape:?}"),
         ));
     }
-    if !array.is_c_contiguous() {
-        return Err(raise(
-            py,
-            "ArgumentError",
-            format!("{name} must be C-contiguous: pass numpy.ascontiguousarray({name})"),
-        ));
-    }
-    // Native-endian, aligned float32: the array itself when it already is, else one converted
-    // copy (float64, byte-swapped or misaligned input).
+    // Native-endian, aligned, C-ordered float32: the array itself when it already is, else one
+    // converted copy (float64, byte-swapped, misaligned, Fortran-ordered or strided input).
     let native = py
         .import("numpy")?
         .call_method1("require", (&array, "float32", ["C", "A"]))?;
@@ -135,13 +128,6 @@ pub(crate) fn rgba_image(obj: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)
             format!("image must have shape (H, W, 4), got {shape:?}"),
         ));
     };
-    if !array.is_c_contiguous() {
-        return Err(raise(
-            py,
-            "ArgumentError",
-            "image must be C-contiguous: pass numpy.ascontiguousarray(image)",
-        ));
-    }
     let (Ok(w), Ok(h)) = (u32::try_from(w), u32::try_from(h)) else {
         return Err(raise(py, "ArgumentError", "image is too large"));
     };

@@ -21,7 +21,9 @@ pub(crate) fn raise(py: Python<'_>, class: &str, message: impl Into<String>) -> 
 /// The exception class for each kind of failure.
 fn sph_class(e: &SphError) -> &'static str {
     match e {
-        SphError::InvalidScene(_) | SphError::Parse { .. } => "ConfigError",
+        SphError::InvalidScene(_) | SphError::InvalidCheckpoint(_) | SphError::Parse { .. } => {
+            "ConfigError"
+        }
         SphError::Io { .. } => "FileError",
         SphError::UnstableTimeStep { .. } => "TimeStepError",
         SphError::NonFinite { .. }

@@ -118,11 +118,23 @@ def test_setters_and_adders_take_array_likes(sim):
     assert sim.ids.max() == n
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_fortran_ordered_and_strided_arrays_are_read_by_value(sim, dtype):
+    # Issue 13's probe: these were refused as "not C-contiguous" though any (N, 3) array-like
+    # is promised.
+    v = np.arange(3 * len(sim), dtype=dtype).reshape(-1, 3) * 1e-3
+    sim.set_velocities(np.asfortranarray(v))
+    assert np.array_equal(sim.velocities, v.astype(np.float32))
+    wide = np.zeros((len(sim), 6), dtype)
+    wide[:, ::2] = -v
+    sim.set_velocities(wide[:, ::2])
+    assert np.array_equal(sim.velocities, -v.astype(np.float32))
+
+
 BAD_ARRAYS = [
     (lambda n: np.zeros((n, 2), np.float32), sphfluid.ArgumentError, "shape"),
     (lambda n: np.zeros((n - 1, 3), np.float32), sphfluid.ArgumentError, "one value per"),
     (lambda n: np.zeros((n, 3), np.int64), sphfluid.ArrayTypeError, "dtype int64"),
-    (lambda n: np.zeros((3, n), np.float32).T, sphfluid.ArgumentError, "C-contiguous"),
     (lambda n: np.full((n, 3), np.nan, np.float32), sphfluid.ArgumentError, "finite"),
     (lambda n: [[1, 2], [3]], sphfluid.ArrayTypeError, "cannot be read as an array"),
     (lambda n: "positions", sphfluid.ArrayTypeError, "could not convert string"),

@@ -122,11 +122,14 @@ impl Boundary {
         self.colliders.iter().position(|c| {
             let local = c.pose.inverse_transform_point(x);
             let projection = c.shape.project_local_point(local, false);
-            let beyond = (local - projection.point).length() > tolerance;
+            // Parry projects a ball's centre to NaN: a point with no projection is deep inside.
+            let inside = projection.is_inside || !projection.point.is_finite();
+            let offset = (local - projection.point).length();
+            let beyond = offset > tolerance || offset.is_nan();
             beyond
                 && match c.side {
-                    Side::Container => !projection.is_inside,
-                    Side::Obstacle => projection.is_inside,
+                    Side::Container => !inside,
+                    Side::Obstacle => inside,
                 }
         })
     }

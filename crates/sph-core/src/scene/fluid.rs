@@ -24,11 +24,11 @@ pub struct Fluid {
     /// Support radius `h` in metres, overriding `support_ratio`.
     pub support_radius: Option<f32>,
     /// Particle mass in kg. By default it is chosen so that the interior of a lattice at the
-    /// spacing has exactly the rest density under the density kernel's sum.
+    /// spacing has exactly the rest density under the density kernel's sum; a set mass must be
+    /// within [`MASS_TOLERANCE`](super::MASS_TOLERANCE) of that one.
     pub mass: Option<f32>,
-    /// The kernel density and pressure are computed with; by default poly6 for the state
-    /// equations and the cubic spline for DFSPH. Viscosity and surface tension keep the
-    /// paper's kernels.
+    /// The kernel density and pressure are computed with; by default Wendland C2 for every
+    /// solver. Viscosity and surface tension keep the paper's kernels.
     pub kernel: Option<SmoothingKernel>,
 }
 

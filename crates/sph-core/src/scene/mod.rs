@@ -23,7 +23,7 @@ use crate::timestep::TimeStepping;
 use crate::timestep::{self, LimitInputs, MAX_ACOUSTIC_CFL, TimeStepLimit};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use validate::{Problems, show};
+use validate::{Problems, show, show_count};
 
 /// Particles outside this box are removed (and counted) after every step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -315,7 +315,7 @@ impl Scene {
                 "blocks",
                 format!(
                     "would hold about {} particles at spacing {} m, more than max_particles = {}",
-                    show(blocks as f32),
+                    show_count(blocks),
                     show(spacing),
                     self.max_particles
                 ),
@@ -331,8 +331,8 @@ impl Scene {
                      max_particles",
                     self.max_particles,
                     show(spacing),
-                    show(blocks as f32),
-                    show(samples as f32)
+                    show_count(blocks),
+                    show_count(samples)
                 ),
             );
             return;
@@ -352,7 +352,33 @@ impl Scene {
                 format!("resolves to {} kg: check spacing and density", show(r.mass)),
             );
         }
+        self.validate_mass(&r, p);
         self.validate_rest_steps(&r, p);
+    }
+
+    /// A `mass` the user set must start the blocks within [`MASS_TOLERANCE`] of the rest
+    /// density: the state equations' limits assume the fluid near it (Tait's sound speed grows
+    /// as `(ρ/ρ₀)³`), and 1000 kg particles at a 2 cm spacing overflowed f32 pressure on the
+    /// first substep.
+    fn validate_mass(&self, r: &Resolution, p: &mut Problems) {
+        let Some(mass) = self.fluid.mass else { return };
+        let kernel = crate::kernel::DensityKernel::new(r.kernel, r.support_radius);
+        let calibrated = lattice_mass(r.rest_density, r.spacing, &kernel);
+        let ratio = mass / calibrated;
+        if !(ratio.is_finite() && (ratio - 1.0).abs() <= MASS_TOLERANCE) {
+            p.push(
+                "fluid.mass",
+                format!(
+                    "{} kg starts the fluid at {} times rest_density on its {} m lattice; \
+                     allowed: within {} % of {} kg (leave mass out to use that)",
+                    show(mass),
+                    show(ratio),
+                    show(r.spacing),
+                    show(100.0 * MASS_TOLERANCE),
+                    show(calibrated)
+                ),
+            );
+        }
     }
 
     /// About how many boundary particles the colliders will take for a fluid of spacing `d`
@@ -514,6 +540,10 @@ pub fn bounded_message(message: &str) -> String {
 
 /// The widest support a scene may ask for, in spacings.
 pub const MAX_SUPPORT_RATIO: f32 = 10.0;
+
+/// How far (as a fraction) a set `fluid.mass` may put the lattice's density from
+/// `rest_density`: 10 % covers `ρ₀d³` for every kernel's lattice sum at `h/d` from 1.8 to 10.
+pub const MASS_TOLERANCE: f32 = 0.1;
 
 /// The finest fraction of the spacing that f32 positions must resolve everywhere in a scene
 /// (positions `x·2⁻²³` apart at `x` m from the origin): a block at 1e5 m with a 0.01 m spacing,

@@ -9,7 +9,9 @@ use crate::pressure::{Dfsph, Muller2003, PressureForce, PressureModel, Tait};
 
 /// The water of Müller et al. (2003) as Kelager (2006) reproduces it: ρ₀ = 998.29 kg/m³,
 /// m = 0.02 kg, h = 0.0457 m, k = 3 J/kg, μ = 3.5 Pa·s, σ = 0.0728 N/m, l = 7.065. The spacing
-/// is `(m/ρ₀)^(1/3)` ≈ 0.0272 m. Interactive values: very viscous and very compressible.
+/// is `(m/ρ₀)^(1/3)` ≈ 0.0272 m. Interactive values: very viscous and very compressible. The
+/// paper's kernels too: poly6 density, spiky pressure (its eq. 10), which keeps poly6's pairs
+/// apart.
 pub fn muller2003_water() -> Scene {
     let (rho0, mass) = (998.29f32, 0.02f32);
     Scene {
@@ -20,7 +22,7 @@ pub fn muller2003_water() -> Scene {
             support_ratio: 2.0,
             support_radius: Some(0.0457),
             mass: Some(mass),
-            kernel: None,
+            kernel: Some(SmoothingKernel::Poly6),
         },
         pressure: PressureModel::Muller2003(Muller2003 {
             stiffness: 3.0,

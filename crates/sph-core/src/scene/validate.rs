@@ -41,6 +41,15 @@ pub fn show64(v: f64) -> String {
     }
 }
 
+/// An estimated count as messages show it: whole, in scientific notation from 10⁹.
+pub fn show_count(v: f64) -> String {
+    if v.is_finite() && v < 1e9 {
+        format!("{}", v.round())
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// A vector as messages show it: `[x, y, z]` with [`show`]'s digits.
 pub fn show_vec(v: Vec3) -> String {
     format!("[{}, {}, {}]", show(v.x), show(v.y), show(v.z))

@@ -160,7 +160,7 @@ impl Simulation {
 }
 
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> SphError {
-    SphError::InvalidScene(FieldErrors(vec![FieldError {
+    SphError::InvalidCheckpoint(FieldErrors(vec![FieldError {
         field: field.into(),
         message: message.into(),
     }]))
@@ -169,9 +169,18 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> SphError {
 /// The lengths, the time, the collider rotations and the warm start.
 fn check_shapes(c: &Checkpoint) -> Result<()> {
     let n = c.positions.len();
+    if c.velocities.len() != n || c.ids.len() != n {
+        return Err(invalid(
+            "checkpoint.positions",
+            format!(
+                "the particle arrays disagree: {n} positions, {} velocities, {} ids; each \
+                 particle needs one of each",
+                c.velocities.len(),
+                c.ids.len()
+            ),
+        ));
+    }
     let lengths = [
-        ("velocities", c.velocities.len(), n),
-        ("ids", c.ids.len(), n),
         ("colliders", c.colliders.len(), c.scene.colliders.len()),
         ("emitters", c.emitters.len(), c.scene.emitters.len()),
     ];
@@ -179,7 +188,7 @@ fn check_shapes(c: &Checkpoint) -> Result<()> {
         if len != want {
             return Err(invalid(
                 format!("checkpoint.{name}"),
-                format!("holds {len} entries where the positions and scene need {want}"),
+                format!("holds {len} entries where the scene has {want}"),
             ));
         }
     }

@@ -1,10 +1,10 @@
 //! Stability at the extremes: a small tank of water at rest run with every knob over decades.
 //!
 //! A trial passes when the run stays finite, every particle stays inside the tank and the
-//! fluid gains no energy: kinetic plus gravitational energy, plus with Akinci's model the
-//! cohesion's pair potential, never exceeds the start's plus, with Müller's (which has no
-//! potential), the surface energy `σA` the starting block could release. Compression only
-//! stores energy, so this is a bound. With a fixed step a trial may instead be refused,
+//! fluid gains no energy: kinetic plus gravitational energy plus the internal energy its
+//! compression stores, plus with Akinci's model the cohesion's pair potential, never exceeds
+//! the start's plus the surface energy `σA` the starting block could release (Müller's colour
+//! field has no potential to count it by). With a fixed step a trial may instead be refused,
 //! naming the limit.
 
 use super::droplet::THRESHOLD_TIMES_H;

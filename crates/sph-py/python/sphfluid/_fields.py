@@ -40,5 +40,6 @@ def scene_json(fields: Any) -> str:
         raise ConfigError("scene fields are nested too deeply (or contain themselves)") from None
     if bad:
         lines = "\n".join(f"  - {place}: must be a finite number, got {v}" for place, v in bad)
-        raise ConfigError(f"invalid scene: {len(bad)} problem(s)\n{lines}")
+        plural = "" if len(bad) == 1 else "s"
+        raise ConfigError(f"invalid scene: {len(bad)} problem{plural}\n{lines}")
     return json.dumps(plain)
