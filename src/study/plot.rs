@@ -98,6 +98,8 @@ fn draw(
         .x_desc("wall-clock seconds per simulated second")
         .y_desc(format!("{} (error)", metric.name()))
         .label_style(("sans-serif", 14))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .draw()?;
     let line: Vec<(f64, f64)> = frontier(&pts).into_iter().map(|i| pts[i]).collect();
     chart
@@ -127,6 +129,24 @@ fn draw(
     Ok(())
 }
 
+/// A tick label with three significant digits at most: plotters' own printed 0.1 + 0.2's
+/// seventeen ("0.30000000000000004"), which the label area cut to "0000000004".
+fn tick(v: f64) -> String {
+    if !(v > 0.0 && v.is_finite()) {
+        return format!("{v}");
+    }
+    if !(1e-3..1e4).contains(&v) {
+        return format!("{v:.0e}");
+    }
+    let digits = (2 - v.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// The range of `values` widened by a third of a decade each way.
 fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(l, h), v| (l.min(v), h.max(v)));
@@ -142,4 +162,20 @@ fn save_png(path: &Path, rgb: &[u8]) -> Result<(), PlotError> {
     encoder.set_depth(png::BitDepth::Eight);
     encoder.write_header()?.write_image_data(rgb)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    /// The study's front plot labelled its top tick "0000000004": 0.1 + 0.2 printed in full.
+    #[test]
+    fn tick_labels_have_at_most_three_significant_digits() {
+        assert_eq!(tick(0.1 + 0.2), "0.3");
+        assert_eq!(tick(0.1), "0.1");
+        assert_eq!(tick(1.0), "1");
+        assert_eq!(tick(10.0), "10");
+        assert_eq!(tick(0.0123456), "0.0123");
+        assert_eq!(tick(2e-5), "2e-5");
+    }
 }

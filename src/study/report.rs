@@ -7,6 +7,7 @@ use sph_core::kernel::SmoothingKernel;
 use sph_core::study::pareto::best_within;
 use sph_core::study::stability::{Stepping, Trial, Verdict};
 use sph_core::study::{Extent, Metric, Outcome};
+use sph_core::timestep::MAX_ACOUSTIC_CFL;
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -178,9 +179,9 @@ fn stability(s: &mut String, f: &Findings) {
     s.push_str("## Stability at the extremes\n\n");
     s.push_str(
         "A 6³ block of water at rest in a tank (Müller's gas): finite, every particle inside and \
-         no energy gained: kinetic + gravitational energy (+ the cohesion's pair potential with \
-         Akinci's model) never above the start's (+ the surface energy σA the block could \
-         release with Müller's model, which has no potential), to 1 % of MgH/2 plus 10 % of the \
+         no energy gained: kinetic + gravitational energy + the internal energy compression \
+         stores (+ the cohesion's pair potential with Akinci's model) never above the start's \
+         plus the surface energy σA the block could release, to 1 % of MgH/2 plus 10 % of the \
          largest kinetic energy (symplectic Euler's energy wobbles at λ = 1).\n\n",
     );
     let stable = f
@@ -199,8 +200,9 @@ fn stability(s: &mut String, f: &Findings) {
     let _ = writeln!(
         s,
         "Adaptive steps, 0.2 s, every combination of stiffness 1, 10², 10⁴, 10⁶ m²/s², \
-         viscosity 0, 1, 10³ × water, CFL 0.1, 0.4, 1 and surface tension 0, 1, 100 × water \
-         (Müller's and Akinci's): **{stable} of {} stable**; the largest energy above the bound was {worst:.2e} MgH/2.\n",
+         viscosity 0, 1, 10³ × water, CFL 0.1, 0.4, {MAX_ACOUSTIC_CFL} and surface tension 0, \
+         1, 100 × water (Müller's and Akinci's): **{stable} of {} stable**; the largest energy \
+         above the bound was {worst:.2e} MgH/2.\n",
         f.adaptive.len()
     );
     for t in f
@@ -292,7 +294,8 @@ pub fn markdown(f: &Findings, plots: &[(Metric, PathBuf)]) -> String {
     let mut s = format!(
         "# sphfluid study ({})\n\n{} runs on {} threads. Knobs: resolution (three levels per \
          benchmark), solver (Müller's gas soft and stiff, Tait, DFSPH loose and tight), CFL \
-         factor, support radius `h/d`, boundary model; each benchmark's settings, metrics and \
+         factor, support radius `h/d`, boundary model, density kernel (Wendland C2 unless the \
+         setting names another); each benchmark's settings, metrics and \
          protocols are documented in `sph_core::study`. All accumulation is f32 with f64 \
          energies and moments; there is no other precision choice to sweep.\n\n",
         match f.extent {
