@@ -1,6 +1,8 @@
 //! The program end to end: every built-in scene runs and writes what it promises; bad scene
 //! files are reported with the field and the place.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -339,14 +341,10 @@ fn an_interrupted_run_leaves_valid_files() {
         .unwrap();
     // Interrupt once the run is under way (its first frame is written), however slow the
     // machine.
-    let first = out.join("frames/frame_00000.png");
-    for _ in 0..600 {
-        if first.exists() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    common::wait_for(
+        &out.join("frames/frame_00000.png"),
+        std::time::Duration::from_millis(500),
+    );
     let kill = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

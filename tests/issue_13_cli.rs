@@ -1,5 +1,7 @@
 //! Issue 13, sound defaults: the program's items, each test named after the item it pins.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -149,14 +151,10 @@ fn started(out: &std::path::Path) -> std::process::Child {
         ])
         .spawn()
         .unwrap();
-    let first = out.join("particles/frame_00000.vtk");
-    for _ in 0..600 {
-        if first.exists() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(300));
+    common::wait_for(
+        &out.join("particles/frame_00000.vtk"),
+        std::time::Duration::from_millis(300),
+    );
     child
 }
 
