@@ -5,7 +5,7 @@ use crate::progress;
 use serde::{Deserialize, Serialize};
 use sph_core::Vec3;
 use sph_core::boundary::{Collider, Side};
-use sph_core::scene::validate::{show, show64};
+use sph_core::problems::{show, show64};
 use sph_core::simulation::Checkpoint;
 use sph_core::{Diagnostics, Scene, Simulation};
 use sph_render::surface::{SurfaceSettings, reconstruct};

@@ -1,37 +1,8 @@
 //! The one error type of the crate.
 
+use crate::problems::Problems;
+pub use crate::problems::{FieldError, FieldErrors};
 use crate::timestep::TimeStepLimit;
-use std::fmt;
-
-/// One bad field of a scene: where it is and what is allowed.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct FieldError {
-    /// The field's path in the scene, such as `fluid.spacing` or `colliders[1].friction`.
-    pub field: String,
-    /// What is wrong and what would be allowed.
-    pub message: String,
-}
-
-impl fmt::Display for FieldError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.field, self.message)
-    }
-}
-
-/// Every problem found in one scene, in field order.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct FieldErrors(pub Vec<FieldError>);
-
-impl fmt::Display for FieldErrors {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let n = self.0.len();
-        write!(f, "{n} problem{}", if n == 1 { "" } else { "s" })?;
-        for e in &self.0 {
-            write!(f, "\n  - {e}")?;
-        }
-        Ok(())
-    }
-}
 
 /// Everything that can go wrong in `sph-core`. A call that returns an error changes no state.
 #[derive(Debug, thiserror::Error)]
@@ -140,5 +111,13 @@ impl SphError {
             name,
             reason: reason.into(),
         }
+    }
+}
+
+impl Problems {
+    /// `Ok` when no problem was recorded, else every problem as one
+    /// [`SphError::InvalidScene`].
+    pub fn into_result(self) -> Result<()> {
+        self.into_field_errors().map_err(SphError::InvalidScene)
     }
 }

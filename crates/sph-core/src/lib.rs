@@ -26,6 +26,7 @@ pub mod math;
 pub mod memory;
 pub mod neighbour;
 pub mod pressure;
+pub mod problems;
 pub mod scene;
 pub mod simulation;
 pub mod study;

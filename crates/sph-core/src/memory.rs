@@ -1,6 +1,6 @@
 //! How much memory a scene may take, against what the machine has.
 
-use crate::scene::validate::{Problems, show_count};
+use crate::problems::{Problems, show_count};
 
 /// Heap a fluid particle takes at most, bytes: its fields, the step's workspace, its
 /// neighbour lists at `h = 2d` and its share of the grid (measured: 275 B with Tait and the

@@ -1,6 +1,6 @@
 //! Time-step limits from the literature, and the settings that choose among them.
 
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 

@@ -2,7 +2,7 @@
 
 use super::Shape;
 use crate::math::{Pose, Vec3};
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 
 /// Which side of a collider's surface the fluid belongs to.

@@ -1,7 +1,7 @@
 //! Collider shapes as a scene describes them, and their parry counterparts.
 
 use crate::math::Vec3;
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use parry3d::shape::{
     Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape, TriMeshFlags,
 };
@@ -292,7 +292,7 @@ fn default_segments() -> u32 {
 }
 
 fn segments<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
-    crate::scene::validate::whole_number(d, "shape.segments")
+    crate::problems::whole_number(d, "shape.segments")
 }
 
 /// A drinking glass as a closed, outward-oriented triangle mesh, standing on `y = 0` with its

@@ -6,7 +6,7 @@
 //! resolutions to stop it.
 
 use crate::math::Vec3;
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 
 /// `a_i = −Σ_j m Π_ij ∇W_ij` with `Π_ij = −α c h (v_ij·x_ij) / (ρ̄_ij (|x_ij|² + 0.01 h²))` for

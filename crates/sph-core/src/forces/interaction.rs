@@ -1,7 +1,7 @@
 //! The user's interaction field: a point that attracts or repels fluid, as in the paper's demo.
 
 use crate::math::Vec3;
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 
 /// An acceleration field around a movable point, falling linearly from `strength` at the point

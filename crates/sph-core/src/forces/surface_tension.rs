@@ -3,7 +3,7 @@
 //! adhesion for SPH fluids*, SIGGRAPH Asia 2013).
 
 use crate::math::Vec3;
-use crate::scene::validate::{ABSURD, Problems};
+use crate::problems::{ABSURD, Problems};
 use serde::{Deserialize, Serialize};
 
 /// Surface tension with coefficient `σ`, by one of two models.

@@ -1,7 +1,7 @@
 //! The viscosity force of Müller et al. (SCA 2003), eq. (14).
 
 use crate::math::Vec3;
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 
 /// Viscosity `f = μ Σ m_j (v_j − v_i)/ρ_j ∇²W_visc` (Müller et al. 2003, eq. 14).

@@ -24,7 +24,7 @@ pub struct Dfsph {
 }
 
 fn max_iterations<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
-    crate::scene::validate::whole_number(d, "pressure.max_iterations")
+    crate::problems::whole_number(d, "pressure.max_iterations")
 }
 
 impl Default for Dfsph {

@@ -9,7 +9,7 @@ pub use dfsph::Dfsph;
 pub use muller2003::Muller2003;
 pub use tait::Tait;
 
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 
 /// How pressure is found; chosen per scene.

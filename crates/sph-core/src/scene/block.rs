@@ -1,7 +1,7 @@
 //! Fluid blocks: a box or a sphere filled with particles on a cubic lattice.
 
-use super::validate::{Problems, show_vec};
 use crate::math::Vec3;
+use crate::problems::{Problems, show_vec};
 use serde::{Deserialize, Serialize};
 
 /// The region a block fills.
@@ -39,7 +39,7 @@ impl std::fmt::Display for Region {
                 f,
                 "the sphere of center {} and radius {} m",
                 show_vec(*center),
-                crate::scene::validate::show(*radius)
+                crate::problems::show(*radius)
             ),
         }
     }

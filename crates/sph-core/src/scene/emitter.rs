@@ -1,7 +1,7 @@
 //! Emitters: a nozzle that pours fluid in layers, as the paper pours water into a glass.
 
-use super::validate::{ABSURD, Problems};
 use crate::math::Vec3;
+use crate::problems::{ABSURD, Problems};
 use serde::{Deserialize, Serialize};
 
 /// A circular nozzle that pours fluid at `speed` along `direction`: one layer of sites spread

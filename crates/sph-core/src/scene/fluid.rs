@@ -1,7 +1,7 @@
 //! The fluid's material and resolution, and the particle mass and support radius they imply.
 
-use super::validate::{ABSURD, Problems, show};
 use crate::kernel::{DensityKernel, SmoothingKernel};
+use crate::problems::{ABSURD, Problems, show};
 use serde::{Deserialize, Serialize};
 
 /// The spacing (m) of a fluid that gives neither `spacing` nor `particles`.

@@ -7,7 +7,8 @@ mod block;
 mod emitter;
 mod fluid;
 pub mod presets;
-pub mod validate;
+/// The problem collector and message formatting, kept here under its old name.
+pub use crate::problems as validate;
 
 pub use block::{Block, Region};
 pub use emitter::Emitter;
@@ -19,11 +20,11 @@ use crate::forces::{ArtificialViscosity, Interaction, SurfaceTension, Viscosity}
 use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
 use crate::pressure::{PressureForce, PressureModel};
+use crate::problems::{Problems, show, show_count};
 use crate::timestep::TimeStepping;
 use crate::timestep::{self, LimitInputs, MAX_ACOUSTIC_CFL, TimeStepLimit};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use validate::{Problems, show, show_count};
 
 /// Particles outside this box are removed (and counted) after every step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -7,8 +7,8 @@ use super::emission::EmitterProgress;
 use super::{Diagnostics, Simulation};
 use crate::error::{FieldError, FieldErrors, Result, SphError};
 use crate::math::{Pose, Vec3};
+use crate::problems::{ABSURD, show64};
 use crate::scene::Scene;
-use crate::scene::validate::{ABSURD, show64};
 use glam::Quat;
 use serde::{Deserialize, Serialize};
 

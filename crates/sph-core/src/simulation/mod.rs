@@ -19,7 +19,7 @@ use crate::error::{Result, SphError};
 use crate::forces::Interaction;
 use crate::kernel::{Cohesion, DensityKernel, Poly6, SmoothingKernel, Spiky, ViscosityKernel};
 use crate::math::{Pose, Vec3};
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use crate::scene::{Resolution, Scene};
 use crate::timestep::{self, LimitInputs, TimeStepLimit};
 use boundary_particles::BoundaryParticles;
@@ -536,7 +536,7 @@ fn wrong_sides(boundary: &Boundary, points: &[Vec3], tolerance: f32) -> Option<S
         crate::boundary::Side::Obstacle => "inside obstacle",
     };
     let pose = boundary.pose(c);
-    let show = crate::scene::validate::show_vec;
+    let show = crate::problems::show_vec;
     Some(format!(
         "{} of its {} particles lie on the wrong side of a collider, the first ({}) {side} \
          colliders[{c}] (at translation {}, rotation {}): fluid must start inside every \
@@ -578,7 +578,7 @@ fn check_vec(name: &'static str, v: Vec3) -> Result<()> {
 }
 
 fn check_all(name: &'static str, values: &[Vec3]) -> Result<()> {
-    let limit = crate::scene::validate::ABSURD;
+    let limit = crate::problems::ABSURD;
     match values
         .iter()
         .position(|v| !(v.is_finite() && v.abs().max_element() <= limit))
@@ -588,7 +588,7 @@ fn check_all(name: &'static str, values: &[Vec3]) -> Result<()> {
             name,
             format!(
                 "entry {i} is {}: values must be finite and within ±{limit:e}",
-                crate::scene::validate::show_vec(values[i])
+                crate::problems::show_vec(values[i])
             ),
         )),
     }

@@ -8,7 +8,7 @@ use super::workspace::permute;
 use crate::error::{Result, SphError};
 use crate::forces::{SurfaceTension, SurfaceTensionModel};
 use crate::math::Vec3;
-use crate::scene::validate::{show, show64};
+use crate::problems::{show, show64};
 use crate::timestep::{TimeStepLimit, tightest};
 
 /// The share of a particle's radius the projection keeps it off a wall when boundary particles

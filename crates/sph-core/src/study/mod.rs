@@ -18,7 +18,7 @@ use crate::error::SphError;
 use crate::forces::SurfaceTensionModel;
 use crate::kernel::SmoothingKernel;
 use crate::pressure::{Dfsph, Muller2003, PressureModel, Tait};
-use crate::scene::validate::Problems;
+use crate::problems::Problems;
 use crate::{Scene, Simulation};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -1,7 +1,39 @@
-//! A collector of field problems, so that validation reports every bad field at once.
+//! A collector of field problems, so that validation reports every bad field at once, and the
+//! number formatting of every message. A leaf: the physics, the time stepping and the error
+//! type all use it, and it uses none of them.
 
-use crate::error::{FieldError, FieldErrors, SphError};
 use crate::math::Vec3;
+use std::fmt;
+
+/// One bad field of a scene: where it is and what is allowed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FieldError {
+    /// The field's path in the scene, such as `fluid.spacing` or `colliders[1].friction`.
+    pub field: String,
+    /// What is wrong and what would be allowed.
+    pub message: String,
+}
+
+impl fmt::Display for FieldError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+/// Every problem found in one scene, in field order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FieldErrors(pub Vec<FieldError>);
+
+impl fmt::Display for FieldErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.0.len();
+        write!(f, "{n} problem{}", if n == 1 { "" } else { "s" })?;
+        for e in &self.0 {
+            write!(f, "\n  - {e}")?;
+        }
+        Ok(())
+    }
+}
 
 /// A whole number in `0..=u32::MAX` read from any number, with an error that names `field`:
 /// inside a tagged table (`[pressure]`, a collider's `shape`) the parser's own error loses the
@@ -117,12 +149,12 @@ impl Problems {
         }
     }
 
-    /// The scene is valid if nothing was recorded.
-    pub fn into_result(self) -> Result<(), SphError> {
+    /// `Ok` when nothing was recorded, else every problem recorded, in order.
+    pub fn into_field_errors(self) -> Result<(), FieldErrors> {
         if self.0.is_empty() {
             Ok(())
         } else {
-            Err(SphError::InvalidScene(FieldErrors(self.0)))
+            Err(FieldErrors(self.0))
         }
     }
 
