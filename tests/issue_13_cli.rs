@@ -2,22 +2,9 @@
 
 mod common;
 
-use std::path::PathBuf;
+use common::{scratch, sphfluid};
+
 use std::process::{Command, Output};
-
-fn sphfluid(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphfluid"))
-        .args(args)
-        .output()
-        .expect("the program runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sphfluid-13-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
