@@ -6,7 +6,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use sph_core::forces::SurfaceTension;
 use sph_core::neighbour::{NeighbourGrid, NeighbourLists};
 use sph_core::simulation::Kernels;
-use sph_core::simulation::passes::{self, ForceInputs};
+use sph_core::solver::passes::{self, ForceInputs};
 use sph_core::{Scene, Simulation, Vec3};
 
 fn sizes() -> Vec<usize> {

@@ -20,17 +20,28 @@
 
 pub mod boundary;
 pub mod error;
+mod fluid;
 pub mod forces;
 pub mod kernel;
 pub mod math;
 pub mod memory;
 pub mod neighbour;
-pub mod pressure;
 pub mod problems;
 pub mod scene;
 pub mod simulation;
+pub mod solver;
+mod state_equation;
 pub mod study;
 pub mod timestep;
+
+/// How pressure is found, as a scene chooses it: the state equations (`state_equation/`), the
+/// pressure force's discretisation and the solvers (`solver/`), gathered under one name. Nothing
+/// inside the crate imports this module, so it adds no edge between the layers.
+pub mod pressure {
+    pub use crate::solver::PressureModel;
+    pub use crate::solver::dfsph::Dfsph;
+    pub use crate::state_equation::{Muller2003, PressureForce, Tait};
+}
 
 pub use error::{FieldError, Result, SphError};
 pub use math::{Pose, Vec3};

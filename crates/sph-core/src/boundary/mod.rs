@@ -1,16 +1,16 @@
 //! Boundaries: parry shapes the fluid stays inside of (containers) or outside of (obstacles).
 
+pub(crate) mod akinci2012;
 mod collider;
 mod model;
 mod parting;
 mod response;
-mod samples;
 mod shape;
 
+pub(crate) use akinci2012::{BoundaryParticles, BoundarySamples};
+pub use akinci2012::{BoundaryView, SAMPLE_FRACTION, sample_surface, wall_offset};
 pub use collider::{Collider, Side};
 pub use model::BoundaryModel;
 pub(crate) use parting::{PARTING, part};
 pub(crate) use response::Boundary;
-pub(crate) use samples::BoundarySamples;
-pub use samples::{SAMPLE_FRACTION, sample_surface, wall_offset};
 pub use shape::{Shape, glass_mesh};

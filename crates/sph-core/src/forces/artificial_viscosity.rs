@@ -5,6 +5,8 @@
 //! the surface nearly elastically, and the physical viscosity of water is far too weak at these
 //! resolutions to stop it.
 
+use super::terms::{Neighbour, Own, Sums};
+use crate::kernel::DensityKernel;
 use crate::math::Vec3;
 use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
@@ -36,4 +38,27 @@ pub(crate) fn monaghan_pi(alpha_c_h: f32, r: Vec3, r2: f32, v: Vec3, rho: f32, h
         return 0.0;
     }
     -alpha_c_h * approach / (rho * (r2 + 0.01 * h2))
+}
+
+/// Particle `j`'s share of `i`'s artificial viscosity, `−m Π_ij ∇W_ij` (m/s²), with the mean
+/// density of the pair; `alpha_c_h = α c h` (m²/s), `h2` the squared support radius.
+#[inline(always)]
+pub(crate) fn pair(
+    alpha_c_h: f32,
+    h2: f32,
+    w: &DensityKernel,
+    mass: f32,
+    own: &Own,
+    n: &Neighbour,
+    sums: &mut Sums,
+) {
+    let pi = monaghan_pi(
+        alpha_c_h,
+        n.r,
+        n.r2,
+        own.v - n.v,
+        0.5 * (own.rho + n.rho),
+        h2,
+    );
+    sums.acceleration -= w.gradient_r2(n.r, n.r2) * (mass * pi);
 }

@@ -1,17 +1,16 @@
-//! Internal and external forces: the paper's pressure, viscosity and surface tension, and the
-//! user's interaction field.
+//! Internal and external forces: the paper's viscosity and surface tension, Monaghan's
+//! artificial viscosity, and the user's interaction field; `terms` is how the acceleration
+//! pass composes them.
 
-mod artificial_viscosity;
+pub(crate) mod artificial_viscosity;
 mod interaction;
-mod pressure;
-mod surface_tension;
+pub(crate) mod surface_tension;
+pub(crate) mod terms;
 mod viscosity;
 
 pub use artificial_viscosity::ArtificialViscosity;
 pub(crate) use artificial_viscosity::monaghan_pi;
 pub use interaction::{Interaction, Sweep};
-pub(crate) use pressure::{pressure_acceleration, pressure_force};
-pub(crate) use surface_tension::ColourField;
 pub use surface_tension::{SurfaceTension, SurfaceTensionModel};
+pub(crate) use viscosity::Muller2003Viscosity;
 pub use viscosity::Viscosity;
-pub(crate) use viscosity::viscosity_force;

@@ -1,6 +1,6 @@
 //! The viscosity force of Müller et al. (SCA 2003), eq. (14).
 
-use crate::math::Vec3;
+use super::terms::{Constants, Neighbour, Own, Sums, ViscosityTerm};
 use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 
@@ -18,15 +18,14 @@ impl Viscosity {
     }
 }
 
-/// The contribution of particle `j` to the viscous force density on `i` (N/m³), given
-/// `mu_mass = μ·m` and `∇²W_visc(|x_i − x_j|)`.
-#[inline]
-pub(crate) fn viscosity_force(
-    mu_mass: f32,
-    v_i: Vec3,
-    v_j: Vec3,
-    rho_j: f32,
-    lap_visc: f32,
-) -> Vec3 {
-    (v_j - v_i) * (mu_mass * lap_visc / rho_j)
+/// The viscosity term of the acceleration pass: particle `j`'s share of the viscous force
+/// density on `i` (N/m³), `μ m (v_j − v_i)/ρ_j ∇²W_visc(|x_i − x_j|)`.
+pub(crate) struct Muller2003Viscosity;
+
+impl ViscosityTerm for Muller2003Viscosity {
+    #[inline(always)]
+    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums) {
+        let lap_visc = c.kernels.viscosity.laplacian_at(n.d);
+        sums.force += (n.v - own.v) * (c.mu_mass * lap_visc / n.rho);
+    }
 }

@@ -21,3 +21,17 @@ pub(crate) fn within(a: Vec3, b: Vec3, h2: f32) -> Option<(Vec3, f32)> {
     let r2 = r.length_squared();
     (r2 < h2).then_some((r, r2))
 }
+
+/// `out[k] = input[order[k]]`, in parallel, reusing `out`: a field brought into the grid's cell
+/// order ([`NeighbourGrid::order`]).
+pub(crate) fn permute<T: Copy + Send + Sync + Default>(
+    order: &[u32],
+    input: &[T],
+    out: &mut Vec<T>,
+) {
+    use rayon::prelude::*;
+    out.resize(order.len(), T::default());
+    out.par_iter_mut()
+        .zip(order.par_iter())
+        .for_each(|(o, &i)| *o = input[i as usize]);
+}

@@ -5,22 +5,22 @@
 
 mod block;
 mod emitter;
-mod fluid;
 pub mod presets;
 /// The problem collector and message formatting, kept here under its old name.
 pub use crate::problems as validate;
 
+pub use crate::fluid::{DEFAULT_SPACING, Fluid, Resolution, lattice_gradient_factor, lattice_mass};
 pub use block::{Block, Region};
 pub use emitter::Emitter;
-pub use fluid::{DEFAULT_SPACING, Fluid, Resolution, lattice_gradient_factor, lattice_mass};
 
 use crate::boundary::{BoundaryModel, Collider};
 use crate::error::SphError;
 use crate::forces::{ArtificialViscosity, Interaction, SurfaceTension, Viscosity};
 use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
-use crate::pressure::{PressureForce, PressureModel};
 use crate::problems::{Problems, show, show_count};
+use crate::solver::PressureModel;
+use crate::state_equation::PressureForce;
 use crate::timestep::TimeStepping;
 use crate::timestep::{self, LimitInputs, MAX_ACOUSTIC_CFL, TimeStepLimit};
 use serde::{Deserialize, Serialize};

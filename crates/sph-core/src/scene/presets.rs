@@ -5,7 +5,8 @@ use crate::boundary::{BoundaryModel, Collider};
 use crate::forces::{SurfaceTension, Viscosity};
 use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
-use crate::pressure::{Dfsph, Muller2003, PressureForce, PressureModel, Tait};
+use crate::solver::{PressureModel, dfsph::Dfsph};
+use crate::state_equation::{Muller2003, PressureForce, Tait};
 
 /// The water of Müller et al. (2003) as Kelager (2006) reproduces it: ρ₀ = 998.29 kg/m³,
 /// m = 0.02 kg, h = 0.0457 m, k = 3 J/kg, μ = 3.5 Pa·s, σ = 0.0728 N/m, l = 7.065. The spacing

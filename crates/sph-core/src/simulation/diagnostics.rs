@@ -1,6 +1,6 @@
 //! What a step reports: time, step size, density error, energy and particle counts.
 
-use super::dfsph::SolveReport;
+use crate::solver::dfsph::SolveReport;
 use crate::timestep::TimeStepLimit;
 use serde::{Deserialize, Serialize};
 

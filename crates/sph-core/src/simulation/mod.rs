@@ -1,46 +1,30 @@
 //! The simulation: particles, their scratch workspace, and the calls that change them.
 
-mod boundary_particles;
+mod adaptive;
 mod checkpoint;
 mod coincident;
-pub mod dfsph;
 mod diagnostics;
 mod emission;
-pub mod passes;
-mod step;
+mod stages;
 mod workspace;
 
+pub use crate::kernel::Kernels;
+pub use crate::solver::dfsph::SolveReport;
 pub use checkpoint::{Checkpoint, MAX_TIME};
-pub use dfsph::SolveReport;
 pub use diagnostics::Diagnostics;
 
-use crate::boundary::{Boundary, BoundaryModel, BoundarySamples};
+use crate::boundary::{Boundary, BoundaryModel, BoundaryParticles, BoundarySamples};
 use crate::error::{Result, SphError};
+use crate::fluid::Resolution;
 use crate::forces::Interaction;
-use crate::kernel::{Cohesion, DensityKernel, Poly6, SmoothingKernel, Spiky, ViscosityKernel};
+use crate::kernel::DensityKernel;
 use crate::math::{Pose, Vec3};
 use crate::problems::Problems;
-use crate::scene::{Resolution, Scene};
+use crate::scene::Scene;
+use crate::solver::passes;
 use crate::timestep::{self, LimitInputs, TimeStepLimit};
-use boundary_particles::BoundaryParticles;
 use emission::EmitterState;
 use workspace::Workspace;
-
-/// The kernels of a scene, built once for the support radius: the paper's three and the one
-/// the scene chose for density and pressure.
-#[derive(Clone, Copy, Debug)]
-pub struct Kernels {
-    /// Density and pressure gradient (Monaghan's form and DFSPH).
-    pub density: DensityKernel,
-    /// Colour field.
-    pub poly6: Poly6,
-    /// Pressure gradient (Müller 2003).
-    pub spiky: Spiky,
-    /// Viscosity Laplacian.
-    pub viscosity: ViscosityKernel,
-    /// Akinci's cohesion spline.
-    pub cohesion: Cohesion,
-}
 
 /// A running fluid simulation.
 ///
@@ -68,19 +52,6 @@ pub struct Simulation {
     emitters: Vec<EmitterState>,
     diagnostics: Diagnostics,
     ws: Workspace,
-}
-
-impl Kernels {
-    /// The kernels for support radius `h` (m), density and pressure with `density`.
-    pub fn new(h: f32, density: SmoothingKernel) -> Self {
-        Self {
-            density: DensityKernel::new(density, h),
-            poly6: Poly6::new(h),
-            spiky: Spiky::new(h),
-            viscosity: ViscosityKernel::new(h),
-            cohesion: Cohesion::new(h),
-        }
-    }
 }
 
 impl std::fmt::Debug for Simulation {

@@ -1,8 +1,8 @@
 //! The private scratch of a simulation: grid, neighbour lists and per-step arrays, reused.
 
-use super::dfsph::{self, SolveReport};
 use crate::math::{Pose, Vec3};
 use crate::neighbour::{NeighbourGrid, NeighbourLists};
+use crate::solver::dfsph::Scratch;
 
 /// Everything a step computes before it commits. Grown on the first step and reused after, so
 /// steps do not allocate; never serialised.
@@ -28,11 +28,9 @@ pub(crate) struct Workspace {
     pub touched: Vec<bool>,
     pub parted: Vec<Vec3>,
     /// DFSPH: the last step's density-solve pressures (Pa) in this step's order (this step's
-    /// after its solve), its solver arrays and what its two solves reported.
+    /// after its solve), and its solver arrays and reports.
     pub warm_start: Vec<f32>,
-    pub dfsph: dfsph::Scratch,
-    pub density: SolveReport,
-    pub divergence: SolveReport,
+    pub dfsph: Scratch,
     /// `m s p/ρ²` of this step's particles, for the force on the colliders.
     pub force_weights: Vec<f32>,
 }
@@ -44,17 +42,4 @@ impl Workspace {
             ..Self::default()
         }
     }
-}
-
-/// `out[k] = input[order[k]]`, in parallel, reusing `out`.
-pub(crate) fn permute<T: Copy + Send + Sync + Default>(
-    order: &[u32],
-    input: &[T],
-    out: &mut Vec<T>,
-) {
-    use rayon::prelude::*;
-    out.resize(order.len(), T::default());
-    out.par_iter_mut()
-        .zip(order.par_iter())
-        .for_each(|(o, &i)| *o = input[i as usize]);
 }

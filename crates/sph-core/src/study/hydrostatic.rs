@@ -6,7 +6,7 @@
 //! has at rest density. Averaging matters for DFSPH, whose pressure alternates step to step.
 
 use super::{Measured, Metric};
-use crate::pressure::PressureModel;
+use crate::solver::PressureModel;
 use crate::{Scene, Simulation, presets};
 
 /// Tank width and water height, m.

@@ -1,5 +1,8 @@
-//! The ideal-gas state equation of Müller, Charypar & Gross (SCA 2003), eq. (12).
+//! The pressure of Müller, Charypar & Gross (SCA 2003): the ideal-gas state equation (eq. 12)
+//! and the spiky pressure force (eq. 10).
 
+use crate::boundary::{BoundaryView, akinci2012};
+use crate::forces::terms::{Constants, Neighbour, Own, PressureTerm, Sums};
 use serde::{Deserialize, Serialize};
 
 /// `p = k(ρ − ρ₀)` (Müller et al. 2003, eq. 12, Desbrun's offset form), clamped at zero
@@ -48,5 +51,29 @@ impl Muller2003 {
     /// `c = √k` in m/s.
     pub fn speed_of_sound(&self) -> f32 {
         self.stiffness.sqrt()
+    }
+}
+
+/// The paper's pressure force (eq. 10), `f_i = −Σ_j m (p_i + p_j)/(2ρ_j) ∇W_spiky`, a force
+/// density (N/m³). The arithmetic mean of the pressures makes the pair forces equal and
+/// opposite (divided by `ρ_i` to accelerate), so total momentum is conserved.
+pub(crate) struct Muller2003Force;
+
+impl PressureTerm for Muller2003Force {
+    #[inline(always)]
+    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums) {
+        let grad_spiky = c.kernels.spiky.gradient_at(n.r, n.d);
+        sums.force += grad_spiky * (-c.mass * (own.p + n.p) / (2.0 * n.rho));
+    }
+
+    /// The walls push with the gradient the fluid pushes with: the spiky one (with the density
+    /// kernel's, a tank at rest gained energy for ever: 0.66 J in 1 s of 8,000 particles).
+    #[inline(always)]
+    fn walls(c: &Constants, own: &Own, b: &BoundaryView, sums: &mut Sums) {
+        let spiky = &c.kernels.spiky;
+        sums.acceleration +=
+            akinci2012::pressure_push(b, own.i, own.x, own.p_over_rho2, |r, r2| {
+                spiky.gradient_r2(r, r2)
+            });
     }
 }

@@ -4,13 +4,13 @@
 //! iteration raises `β_i` by what would cancel particle `i`'s own error if its neighbours held
 //! still. Every pass is a gather that writes only its own particle's slot.
 
-use super::Kernels;
-use super::passes::{BoundaryView, deterministic_sum};
-use crate::kernel::DensityKernel;
+use super::Dfsph;
+use crate::boundary::{BoundaryView, akinci2012};
+use crate::fluid::Resolution;
+use crate::kernel::{DensityKernel, Kernels};
 use crate::math::Vec3;
 use crate::neighbour::{NeighbourLists, PairValues};
-use crate::pressure::Dfsph;
-use crate::scene::Resolution;
+use crate::solver::passes::deterministic_sum;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -109,6 +109,9 @@ pub(crate) struct Scratch {
     pub divergence_kappa: Vec<f32>,
     /// `Dρ/Dt`, kg/(m³ s).
     pub rate: Vec<f32>,
+    /// How this step's two solves ended.
+    pub density_report: SolveReport,
+    pub divergence_report: SolveReport,
 }
 
 impl Scratch {
@@ -130,7 +133,7 @@ impl Scratch {
 
 /// The gradients of this step's pairs and walls, and from them the DFSPH factor of every
 /// particle (Bender & Koschier 2017, eq. 9, divided by `ρ_i`).
-pub(crate) fn prepare(c: &SolverInputs, s: &mut Geometry) {
+pub(crate) fn factors(c: &SolverInputs, s: &mut Geometry) {
     let (x, w, m) = (c.positions, c.kernel, c.mass);
     c.lists.fill_pairs(&mut s.gradients, |i, j| {
         let r = x[i] - x[j];
@@ -141,14 +144,10 @@ pub(crate) fn prepare(c: &SolverInputs, s: &mut Geometry) {
         .zip(s.wall_rate.par_iter_mut())
         .enumerate()
         .for_each(|(i, (g, rate))| {
-            (*g, *rate) = (Vec3::ZERO, 0.0);
-            if let Some(b) = &c.boundary {
-                b.for_each_near(i, x[i], |k, r, r2| {
-                    let grad = w.gradient_r2(r, r2) * b.psi[k];
-                    *g += grad;
-                    *rate += b.velocities[k].dot(grad);
-                });
-            }
+            (*g, *rate) = match &c.boundary {
+                Some(b) => akinci2012::gradient_sums(b, i, x[i], &w),
+                None => (Vec3::ZERO, 0.0),
+            };
         });
     let tiny = ISOLATED * (m / w.support().powi(4)).powi(2);
     let (gradients, walls) = (&s.gradients, &s.wall_gradient);

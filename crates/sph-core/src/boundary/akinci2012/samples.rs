@@ -1,16 +1,6 @@
-//! Boundary particles (Akinci et al., *Versatile rigid-fluid coupling for incompressible SPH*,
-//! SIGGRAPH 2012): each collider's surface sampled at the fluid's spacing, each sample weighted
-//! by the volume it stands for, so that a wall contributes the density the missing fluid would.
-//!
-//! The samples lie a little behind the surface: on the surface itself a single layer weighted
-//! by Akinci's `Ψ` gives a particle touching the wall at its collision radius `d/2` the density
-//! `0.70 ρ₀` (the cubic spline's plane integral at `d/2` over that at 0, `h = 2d`; measured
-//! 695 kg/m³) where the missing fluid holds `0.15 ρ₀`, so a lattice of fluid placed against a
-//! wall starts 55 % over-dense there and DFSPH, which restores rest density within one step,
-//! flings it off at metres per second. [`wall_offset`] finds the depth at which a flat wall
-//! gives a lattice touching it exactly its rest density, for the scene's kernel and support.
+//! Sampling the colliders' surfaces and weighting each sample by the fluid volume it stands for.
 
-use super::{Collider, Side};
+use crate::boundary::{Collider, Side};
 use crate::kernel::DensityKernel;
 use crate::math::{Pose, Vec3};
 use crate::neighbour::NeighbourGrid;

@@ -1,8 +1,11 @@
 //! Surface tension: the colour field of Müller et al. (SCA 2003), eqs. (15)–(19), or the
 //! cohesion and curvature forces of Akinci, Akinci & Teschner (*Versatile surface tension and
-//! adhesion for SPH fluids*, SIGGRAPH Asia 2013).
+//! adhesion for SPH fluids*, SIGGRAPH Asia 2013), one file each with its term of the
+//! acceleration pass; this file holds the settings a scene chooses them with.
 
-use crate::math::Vec3;
+pub(crate) mod akinci2013;
+pub(crate) mod muller2003_colour_field;
+
 use crate::problems::{ABSURD, Problems};
 use serde::{Deserialize, Serialize};
 
@@ -66,33 +69,5 @@ impl SurfaceTension {
     pub(crate) fn validate(&self, p: &mut Problems) {
         p.non_negative("surface_tension.sigma", self.sigma);
         p.in_range("surface_tension.threshold", self.threshold, 0.0, ABSURD);
-    }
-}
-
-/// The colour field's gradient and Laplacian at one particle, summed over its neighbours.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct ColourField {
-    /// `n = Σ m_j/ρ_j ∇W_poly6` in 1/m.
-    pub normal: Vec3,
-    /// `∇²c = Σ m_j/ρ_j ∇²W_poly6` in 1/m², self term included.
-    pub laplacian: f32,
-}
-
-impl ColourField {
-    /// Adds neighbour `j`'s term, given its volume `m/ρ_j` and the poly6 gradient and Laplacian.
-    #[inline]
-    pub fn add(&mut self, volume_j: f32, grad_poly6: Vec3, lap_poly6: f32) {
-        self.normal += grad_poly6 * volume_j;
-        self.laplacian += lap_poly6 * volume_j;
-    }
-
-    /// The surface tension force density (N/m³) for these sums.
-    #[inline]
-    pub fn force(&self, st: &SurfaceTension) -> Vec3 {
-        let n = self.normal.length();
-        if n < st.threshold || n == 0.0 {
-            return Vec3::ZERO;
-        }
-        self.normal * (-st.sigma * self.laplacian / n)
     }
 }

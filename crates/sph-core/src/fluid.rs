@@ -25,7 +25,7 @@ pub struct Fluid {
     pub support_radius: Option<f32>,
     /// Particle mass in kg. By default it is chosen so that the interior of a lattice at the
     /// spacing has exactly the rest density under the density kernel's sum; a set mass must be
-    /// within [`MASS_TOLERANCE`](super::MASS_TOLERANCE) of that one.
+    /// within [`MASS_TOLERANCE`](crate::scene::MASS_TOLERANCE) of that one.
     pub mass: Option<f32>,
     /// The kernel density and pressure are computed with; by default Wendland C2 for every
     /// solver. Viscosity and surface tension keep the paper's kernels.

@@ -1,11 +1,11 @@
 //! The boundary particles of a simulation at the colliders' current poses, sorted into their
 //! own grid, with the lists of the samples near each fluid particle.
 
-use super::workspace::permute;
-use crate::boundary::{Boundary, BoundarySamples};
+use super::{BoundarySamples, BoundaryView};
+use crate::boundary::Boundary;
 use crate::kernel::DensityKernel;
 use crate::math::{Pose, Vec3};
-use crate::neighbour::{NeighbourGrid, NeighbourLists};
+use crate::neighbour::{NeighbourGrid, NeighbourLists, permute};
 
 /// Placed boundary samples. The grid is rebuilt only when a collider has moved.
 #[derive(Debug)]
@@ -115,31 +115,6 @@ impl BoundaryParticles {
             positions: &self.positions,
             velocities: &self.velocities,
             psi: &self.psi,
-        }
-    }
-}
-
-/// The placed boundary samples as the passes read them.
-#[derive(Clone, Copy)]
-pub struct BoundaryView<'a> {
-    /// The samples near each sorted fluid particle.
-    pub lists: &'a NeighbourLists,
-    /// Sample positions, m.
-    pub positions: &'a [Vec3],
-    /// Sample velocities, m/s.
-    pub velocities: &'a [Vec3],
-    /// Sample weights `Ψ`, kg.
-    pub psi: &'a [f32],
-}
-
-impl BoundaryView<'_> {
-    /// Calls `f(b, x_i − x_b, |x_i − x_b|²)` for every sample near sorted fluid particle `i`.
-    #[inline]
-    pub fn for_each_near(&self, i: usize, xi: Vec3, mut f: impl FnMut(usize, Vec3, f32)) {
-        for &b in self.lists.of(i) {
-            let b = b as usize;
-            let r = xi - self.positions[b];
-            f(b, r, r.length_squared());
         }
     }
 }

@@ -1,0 +1,118 @@
+//! Boundary particles (Akinci et al., *Versatile rigid-fluid coupling for incompressible SPH*,
+//! SIGGRAPH 2012): each collider's surface sampled at the fluid's spacing, each sample weighted
+//! by the volume it stands for, so that a wall contributes the density the missing fluid would.
+//!
+//! The samples lie a little behind the surface: on the surface itself a single layer weighted
+//! by Akinci's `Ψ` gives a particle touching the wall at its collision radius `d/2` the density
+//! `0.70 ρ₀` (the cubic spline's plane integral at `d/2` over that at 0, `h = 2d`; measured
+//! 695 kg/m³) where the missing fluid holds `0.15 ρ₀`, so a lattice of fluid placed against a
+//! wall starts 55 % over-dense there and DFSPH, which restores rest density within one step,
+//! flings it off at metres per second. [`wall_offset`] finds the depth at which a flat wall
+//! gives a lattice touching it exactly its rest density, for the scene's kernel and support.
+//!
+//! Here are the whole method's parts: the sampling and `Ψ` ([`samples`]), the samples placed
+//! with the colliders and listed near each fluid particle ([`particles`]), and the walls' share
+//! of each sum the fluid takes: density (eq. 6), the pressure push (eq. 10), the friction of
+//! artificial viscosity (eq. 11), and the gradient sums DFSPH's solves read.
+
+pub(crate) mod particles;
+pub(crate) mod samples;
+
+pub(crate) use particles::BoundaryParticles;
+pub(crate) use samples::BoundarySamples;
+pub use samples::{SAMPLE_FRACTION, sample_surface, wall_offset};
+
+use crate::forces::monaghan_pi;
+use crate::kernel::DensityKernel;
+use crate::math::Vec3;
+use crate::neighbour::NeighbourLists;
+
+/// The placed boundary samples as the passes read them.
+#[derive(Clone, Copy)]
+pub struct BoundaryView<'a> {
+    /// The samples near each sorted fluid particle.
+    pub lists: &'a NeighbourLists,
+    /// Sample positions, m.
+    pub positions: &'a [Vec3],
+    /// Sample velocities, m/s.
+    pub velocities: &'a [Vec3],
+    /// Sample weights `Ψ`, kg.
+    pub psi: &'a [f32],
+}
+
+impl BoundaryView<'_> {
+    /// Calls `f(b, x_i − x_b, |x_i − x_b|²)` for every sample near sorted fluid particle `i`.
+    #[inline]
+    pub fn for_each_near(&self, i: usize, xi: Vec3, mut f: impl FnMut(usize, Vec3, f32)) {
+        for &b in self.lists.of(i) {
+            let b = b as usize;
+            let r = xi - self.positions[b];
+            f(b, r, r.length_squared());
+        }
+    }
+}
+
+/// The walls' share of fluid particle `i`'s density, `Σ_b Ψ_b W(x_i − x_b)` (kg/m³;
+/// Akinci et al. 2012, eq. 6).
+#[inline]
+pub(crate) fn density(b: &BoundaryView, i: usize, xi: Vec3, w: &DensityKernel) -> f32 {
+    let mut walls = 0.0;
+    b.for_each_near(i, xi, |s, _, r2| walls += b.psi[s] * w.value_r2(r2));
+    walls
+}
+
+/// The walls' push on fluid particle `i`: `−Σ_b Ψ_b (p_i/ρ_i²) ∇W_ib` (Akinci et al. 2012,
+/// eq. 10), the pressure of the missing fluid mirrored from the particle's own, with the
+/// kernel gradient `grad(r⃗, r²)`.
+#[inline]
+pub(crate) fn pressure_push(
+    b: &BoundaryView,
+    i: usize,
+    xi: Vec3,
+    p_over_rho2: f32,
+    grad: impl Fn(Vec3, f32) -> Vec3,
+) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    b.for_each_near(i, xi, |s, r, r2| sum += grad(r, r2) * b.psi[s]);
+    sum * -p_over_rho2
+}
+
+/// The walls' friction on fluid particle `i` (Akinci et al. 2012, eq. 11): Monaghan's `Π` with
+/// each sample's velocity and `Ψ` for its mass, subtracted from `acceleration` (m/s²) sample by
+/// sample. `alpha_c_h` is `α c h` (m²/s), `h2` the squared support radius.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn friction(
+    b: &BoundaryView,
+    i: usize,
+    xi: Vec3,
+    vi: Vec3,
+    rho_i: f32,
+    alpha_c_h: f32,
+    h2: f32,
+    w: &DensityKernel,
+    acceleration: &mut Vec3,
+) {
+    b.for_each_near(i, xi, |s, r, r2| {
+        let pi = monaghan_pi(alpha_c_h, r, r2, vi - b.velocities[s], rho_i, h2);
+        *acceleration -= w.gradient_r2(r, r2) * (b.psi[s] * pi);
+    });
+}
+
+/// `(Σ_b Ψ_b ∇W_ib, Σ_b Ψ_b v_b·∇W_ib)` for fluid particle `i` (kg/m⁴, kg/(m³ s)): the walls'
+/// share of the gradient sums and of `Dρ/Dt` that DFSPH's solves read.
+#[inline]
+pub(crate) fn gradient_sums(
+    b: &BoundaryView,
+    i: usize,
+    xi: Vec3,
+    w: &DensityKernel,
+) -> (Vec3, f32) {
+    let (mut g, mut rate) = (Vec3::ZERO, 0.0);
+    b.for_each_near(i, xi, |k, r, r2| {
+        let grad = w.gradient_r2(r, r2) * b.psi[k];
+        g += grad;
+        rate += b.velocities[k].dot(grad);
+    });
+    (g, rate)
+}

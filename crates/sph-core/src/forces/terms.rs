@@ -1,0 +1,115 @@
+//! The pair terms of the acceleration pass, as types. A scene's pressure force, viscosity and
+//! surface tension each pick one implementation of a trait here, and the pass is compiled once
+//! per combination (monomorphised): a term the scene leaves off is not in its loop, and the
+//! choice is checked by the compiler, not by a code.
+
+use super::SurfaceTension;
+use crate::boundary::BoundaryView;
+use crate::kernel::Kernels;
+use crate::math::Vec3;
+
+/// Fluid particle `i`'s own values, read by every term (sorted order, SI units).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Own {
+    pub i: usize,
+    /// Position, m.
+    pub x: Vec3,
+    /// Velocity, m/s.
+    pub v: Vec3,
+    /// Pressure, Pa.
+    pub p: f32,
+    /// Density, kg/m³.
+    pub rho: f32,
+    /// `p/ρ²`, m⁵/(kg s²).
+    pub p_over_rho2: f32,
+}
+
+/// One neighbour `j` of particle `i`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Neighbour {
+    pub j: usize,
+    /// `x_i − x_j`, m, its squared length (m²) and its length (m).
+    pub r: Vec3,
+    pub r2: f32,
+    pub d: f32,
+    /// `j`'s velocity (m/s), pressure (Pa) and density (kg/m³).
+    pub v: Vec3,
+    pub p: f32,
+    pub rho: f32,
+}
+
+/// What a particle's terms add into. Each term adds into its own sum, always in the same order:
+/// f32 addition is not associative, so the order is part of the result.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Sums {
+    /// Force density, N/m³ (divided by `ρ_i` at the end).
+    pub force: Vec3,
+    /// Acceleration, m/s².
+    pub acceleration: Vec3,
+}
+
+/// What the terms read that is the same for every particle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Constants<'a> {
+    pub kernels: Kernels,
+    /// Particle mass, kg.
+    pub mass: f32,
+    /// `μ m`, Pa·s·kg.
+    pub mu_mass: f32,
+    /// Rest density, kg/m³.
+    pub rest_density: f32,
+    /// The surface tension's settings (zero when off).
+    pub tension: SurfaceTension,
+    /// Akinci's `γ` (1/s² per kg/m³) and `γ m`.
+    pub gamma: f32,
+    pub gamma_m: f32,
+    /// Akinci's normals ([`crate::forces::surface_tension::akinci2013::normals`]).
+    pub normals: &'a [Vec3],
+}
+
+/// A pressure force: its pair term and the walls' push.
+pub(crate) trait PressureTerm {
+    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums);
+    fn walls(c: &Constants, own: &Own, b: &BoundaryView, sums: &mut Sums);
+}
+
+/// A viscosity: its pair term.
+pub(crate) trait ViscosityTerm {
+    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums);
+}
+
+/// A surface tension: a sum of its own over the neighbours, then its share of the sums, and an
+/// acceleration (m/s²) of its own that the pass adds last.
+pub(crate) trait SurfaceTerm {
+    type Sum: Copy;
+    fn start(c: &Constants, own: &Own) -> Self::Sum;
+    fn pair(c: &Constants, own: &Own, n: &Neighbour, sum: &mut Self::Sum);
+    fn finish(c: &Constants, sum: Self::Sum, sums: &mut Sums) -> Vec3;
+}
+
+/// A term the scene leaves off: nothing, compiled to nothing.
+pub(crate) struct Off;
+
+impl PressureTerm for Off {
+    #[inline(always)]
+    fn pair(_: &Constants, _: &Own, _: &Neighbour, _: &mut Sums) {}
+    #[inline(always)]
+    fn walls(_: &Constants, _: &Own, _: &BoundaryView, _: &mut Sums) {}
+}
+
+impl ViscosityTerm for Off {
+    #[inline(always)]
+    fn pair(_: &Constants, _: &Own, _: &Neighbour, _: &mut Sums) {}
+}
+
+impl SurfaceTerm for Off {
+    type Sum = ();
+    #[inline(always)]
+    fn start(_: &Constants, _: &Own) {}
+    #[inline(always)]
+    fn pair(_: &Constants, _: &Own, _: &Neighbour, _: &mut ()) {}
+    #[inline(always)]
+    fn finish(_: &Constants, _: (), _: &mut Sums) -> Vec3 {
+        Vec3::ZERO
+    }
+}

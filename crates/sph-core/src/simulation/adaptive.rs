@@ -1,0 +1,169 @@
+//! Adaptive stepping: [`Simulation::step`] and the `advance` calls, and the choice of each
+//! step's length from the stability limits. The step itself is the solver's (`crate::solver`).
+
+use super::Simulation;
+use crate::error::{Result, SphError};
+use crate::problems::{show, show64};
+use crate::solver::{self, Clock, StepPlan, passes};
+use crate::timestep::{TimeStepLimit, tightest};
+
+/// Steps shorter than this fraction of a limit are snapped onto the target time instead.
+const SNAP: f64 = 1e-9;
+
+impl Simulation {
+    /// Advances by exactly `dt` seconds.
+    ///
+    /// A step more than `time.fixed_dt_tolerance` times beyond a stability limit is refused
+    /// ([`SphError::UnstableTimeStep`], naming the limit and the largest stable step), and a step
+    /// that produces non-finite values is undone ([`SphError::NonFinite`]); either way the
+    /// simulation is left exactly as it was.
+    pub fn step(&mut self, dt: f32) -> Result<&super::Diagnostics> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SphError::argument(
+                "dt",
+                format!("must be a finite number > 0 s, got {}", show(dt)),
+            ));
+        }
+        self.solve_step(Clock::Fixed(dt))?;
+        self.diagnostics.substeps = 1;
+        Ok(&self.diagnostics)
+    }
+
+    /// Advances by `duration` seconds in substeps chosen from every stability limit that applies.
+    pub fn advance(&mut self, duration: f64) -> Result<&super::Diagnostics> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(SphError::argument(
+                "duration",
+                format!("must be a finite number ≥ 0 s, got {}", show64(duration)),
+            ));
+        }
+        self.advance_to(self.time + duration)
+    }
+
+    /// Advances to simulated time `target` (s) in adaptive substeps. If a substep fails, the
+    /// simulation stays at the end of the last good substep and the error is returned.
+    pub fn advance_to(&mut self, target: f64) -> Result<&super::Diagnostics> {
+        self.advance_to_while(target, || true)
+    }
+
+    /// [`Simulation::advance_to`], asking `keep_going` before every substep: when it answers
+    /// false the simulation stops at the end of the last substep, short of `target` (an
+    /// interactive caller's Ctrl-C). The substeps taken are the same as without it.
+    pub fn advance_to_while(
+        &mut self,
+        target: f64,
+        mut keep_going: impl FnMut() -> bool,
+    ) -> Result<&super::Diagnostics> {
+        if !(target.is_finite() && target >= self.time) {
+            return Err(SphError::argument(
+                "target",
+                format!(
+                    "must be finite and not before the current time {} s, got {}",
+                    show64(self.time),
+                    show64(target)
+                ),
+            ));
+        }
+        let max_substeps = self.scene.time.max_substeps;
+        let mut substeps = 0u32;
+        while target - self.time > SNAP * target.abs().max(1.0) {
+            self.diagnostics.substeps = substeps;
+            if !keep_going() {
+                return Ok(&self.diagnostics);
+            }
+            if substeps >= max_substeps {
+                return Err(SphError::TooManySubsteps {
+                    substeps,
+                    time: self.time,
+                    target,
+                });
+            }
+            self.solve_step(Clock::Until(target))?;
+            substeps += 1;
+        }
+        self.time = self.time.max(target);
+        self.diagnostics.time = self.time;
+        self.diagnostics.substeps = substeps;
+        Ok(&self.diagnostics)
+    }
+
+    /// One step of the scene's solver.
+    fn solve_step(&mut self, clock: Clock) -> Result<()> {
+        let (model, force) = (self.scene.pressure, self.scene.pressure_force);
+        solver::step(&model, force, self, clock)
+    }
+
+    /// The step's length by `clock`: a fixed step checked against the limits, or the longest
+    /// stable one toward the target, shortened by the solver's `control` (s) if it has one.
+    pub(super) fn plan_step(&self, clock: Clock, control: Option<f32>) -> Result<StepPlan> {
+        match clock {
+            Clock::Fixed(dt) => {
+                self.check_fixed_dt(dt)?;
+                Ok(StepPlan {
+                    dt,
+                    end: self.time + dt as f64,
+                    limit: TimeStepLimit::Fixed,
+                })
+            }
+            Clock::Until(target) => {
+                let (limit, dt) = self.adaptive_dt(target - self.time, control);
+                let min_dt = self.scene.time.min_dt;
+                if limit != TimeStepLimit::Remaining && dt < min_dt {
+                    return Err(SphError::StepTooShort {
+                        time: self.time,
+                        dt,
+                        limit,
+                        min_dt,
+                    });
+                }
+                let end = match limit {
+                    TimeStepLimit::Remaining => target,
+                    _ => self.time + dt as f64,
+                };
+                Ok(StepPlan { dt, end, limit })
+            }
+        }
+    }
+
+    pub(super) fn current_limits(&self) -> [(TimeStepLimit, f32); 4] {
+        let max_speed = passes::max_length(&self.ws.velocities);
+        let max_acc = passes::max_length(&self.ws.accelerations);
+        self.limits(max_speed, max_acc)
+    }
+
+    fn check_fixed_dt(&self, dt: f32) -> Result<()> {
+        let tolerance = self.scene.time.fixed_dt_tolerance;
+        let (limit, stable_dt) = tightest(&self.current_limits());
+        if dt > tolerance * stable_dt {
+            return Err(SphError::UnstableTimeStep {
+                dt,
+                limit,
+                stable_dt,
+                tolerance,
+            });
+        }
+        Ok(())
+    }
+
+    fn adaptive_dt(&self, remaining: f64, control: Option<f32>) -> (TimeStepLimit, f32) {
+        let (mut limit, mut dt) = tightest(&self.current_limits());
+        if self.scene.time.max_dt < dt {
+            (limit, dt) = (TimeStepLimit::MaxDt, self.scene.time.max_dt);
+        }
+        // Floored at a sixteenth of the physical limit: a solve that cannot converge at all
+        // (particles on top of each other) must not stall the simulation.
+        if let Some(convergence) = control.map(|c| c.max(dt / 16.0))
+            && convergence < dt
+        {
+            (limit, dt) = (TimeStepLimit::Convergence, convergence);
+        }
+        // Split the last stretch in two even steps rather than leave a sliver.
+        if remaining <= dt as f64 {
+            (TimeStepLimit::Remaining, remaining as f32)
+        } else if remaining < 2.0 * dt as f64 {
+            (limit, (remaining / 2.0) as f32)
+        } else {
+            (limit, dt)
+        }
+    }
+}

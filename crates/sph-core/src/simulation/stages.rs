@@ -1,0 +1,416 @@
+//! The stages of a step that every solver shares (`crate::solver::Stages`), as the simulation
+//! runs them on its workspace, and what a step does once it is committed: the collider forces,
+//! the kill box, emission and the diagnostics.
+
+use super::Simulation;
+use super::workspace::Workspace;
+use crate::error::{Result, SphError};
+use crate::forces::SurfaceTensionModel;
+use crate::forces::surface_tension::akinci2013;
+use crate::math::Vec3;
+use crate::neighbour::permute;
+use crate::solver::passes::{self, ForceInputs};
+use crate::solver::{Clock, LastStep, Parts, Stages, StepPlan};
+use crate::state_equation::PressureForce;
+use crate::timestep::tightest;
+
+/// The share of a particle's radius the projection keeps it off a wall when boundary particles
+/// push it away first.
+const PROJECTION_WITH_PARTICLES: f32 = 0.5;
+
+impl Stages for Simulation {
+    fn last_step(&self) -> LastStep {
+        let d = &self.diagnostics;
+        LastStep {
+            dt: d.dt,
+            limit: d.limit,
+            pressure_iterations: d.pressure_solve.iterations,
+            max_dt: self.scene.time.max_dt,
+        }
+    }
+
+    fn find_neighbours(&mut self) {
+        let ws = &mut self.ws;
+        sort_by_cell(ws, &self.positions);
+        permute(ws.grid.order(), &self.velocities, &mut ws.velocities);
+        permute(ws.grid.order(), &self.ids, &mut ws.ids);
+        if let Some(b) = &mut self.boundary_particles {
+            b.update(&self.boundary, &ws.positions);
+        }
+        let n = ws.positions.len();
+        ws.densities.resize(n, 0.0);
+        ws.pressures.resize(n, 0.0);
+        ws.accelerations.resize(n, Vec3::ZERO);
+        ws.next_positions.resize(n, Vec3::ZERO);
+        ws.next_velocities.resize(n, Vec3::ZERO);
+    }
+
+    fn sum_densities(&mut self) {
+        let ws = &mut self.ws;
+        let walls = self.boundary_particles.as_ref().map(|b| b.view());
+        passes::densities(
+            &ws.lists,
+            &ws.positions,
+            &self.kernels,
+            self.resolution.mass,
+            walls,
+            &mut ws.densities,
+        );
+    }
+
+    fn apply_state_equation(&mut self) {
+        let ws = &mut self.ws;
+        let rho0 = self.resolution.rest_density;
+        passes::pressures(&self.scene.pressure, rho0, &ws.densities, &mut ws.pressures);
+    }
+
+    fn accelerations(&mut self, pressure: Option<PressureForce>) {
+        let ws = &mut self.ws;
+        let r = &self.resolution;
+        let tension = self.scene.surface_tension.map(|s| s.model);
+        if tension == Some(SurfaceTensionModel::Akinci2013) {
+            ws.normals.resize(ws.positions.len(), Vec3::ZERO);
+            akinci2013::normals(
+                &ws.lists,
+                &ws.positions,
+                &ws.densities,
+                &self.kernels,
+                r.mass,
+                &mut ws.normals,
+            );
+        }
+        let input = ForceInputs {
+            lists: &ws.lists,
+            positions: &ws.positions,
+            velocities: &ws.velocities,
+            densities: &ws.densities,
+            pressures: &ws.pressures,
+            kernels: self.kernels,
+            pressure_force: pressure,
+            boundary: self.boundary_particles.as_ref().map(|b| b.view()),
+            mass: r.mass,
+            mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
+            artificial: self.scene.artificial_viscosity.and_then(|a| {
+                let c = self.scene.pressure.speed_of_sound()?;
+                Some(a.alpha * c * r.support_radius)
+            }),
+            surface_tension: self.scene.surface_tension,
+            normals: &ws.normals,
+            rest_density: r.rest_density,
+            gravity: self.scene.gravity,
+            interaction: self.scene.interaction.map(|i| i.at(self.time)),
+        };
+        passes::accelerations(&input, &mut ws.accelerations);
+    }
+
+    fn time_step(&mut self, clock: Clock, control: Option<f32>) -> Result<StepPlan> {
+        self.plan_step(clock, control)
+    }
+
+    fn stable_dt(&self) -> f32 {
+        tightest(&self.current_limits())
+            .1
+            .min(self.scene.time.max_dt)
+    }
+
+    fn symplectic_euler(&mut self, dt: f32) {
+        let ws = &mut self.ws;
+        passes::integrate(
+            dt,
+            &ws.positions,
+            &ws.velocities,
+            &ws.accelerations,
+            &mut ws.next_positions,
+            &mut ws.next_velocities,
+        );
+    }
+
+    fn predict_velocities(&mut self, dt: f32) {
+        let ws = &mut self.ws;
+        passes::predict_velocities(
+            dt,
+            &ws.velocities,
+            &ws.accelerations,
+            &mut ws.next_velocities,
+        );
+    }
+
+    fn advance_positions(&mut self, dt: f32) {
+        let ws = &mut self.ws;
+        passes::advance_positions(
+            dt,
+            &ws.positions,
+            &ws.next_velocities,
+            &mut ws.next_positions,
+        );
+    }
+
+    fn enforce_boundary(&mut self, dt: f32) {
+        self.boundary.advanced_poses(dt, &mut self.ws.next_poses);
+        if self.boundary.is_empty() {
+            return;
+        }
+        let r = &self.resolution;
+        let radius = self.projection_radius();
+        let ws = &mut self.ws;
+        let n = ws.positions.len();
+        ws.touched.resize(n, false);
+        passes::collide(
+            &self.boundary,
+            &ws.next_poses,
+            radius,
+            r.support_radius,
+            &mut ws.next_positions,
+            &mut ws.next_velocities,
+            &mut ws.touched,
+        );
+        ws.parted.resize(n, Vec3::ZERO);
+        crate::boundary::part(
+            &ws.lists,
+            &ws.ids,
+            &ws.touched,
+            crate::boundary::PARTING * r.spacing,
+            &ws.next_positions,
+            &mut ws.parted,
+        );
+        std::mem::swap(&mut ws.next_positions, &mut ws.parted);
+    }
+
+    fn commit(&mut self, plan: StepPlan) -> Result<()> {
+        self.check_finite()?;
+        self.commit_state(plan.dt, plan.end, plan.limit);
+        Ok(())
+    }
+
+    fn parts(&mut self) -> Parts<'_> {
+        let ws = &mut self.ws;
+        Parts {
+            order: ws.grid.order(),
+            lists: &ws.lists,
+            positions: &ws.positions,
+            densities: &ws.densities,
+            kernels: &self.kernels,
+            resolution: &self.resolution,
+            walls: self.boundary_particles.as_ref().map(|b| b.view()),
+            velocities: &mut ws.velocities,
+            predicted: &mut ws.next_velocities,
+            pressures: &mut ws.pressures,
+            stored_warm_start: &self.warm_start,
+            warm_start: &mut ws.warm_start,
+            dfsph: &mut ws.dfsph,
+        }
+    }
+}
+
+/// Sorts the grid by `positions` (storage order) and lists neighbours of the sorted positions.
+fn sort_by_cell(ws: &mut Workspace, positions: &[Vec3]) {
+    ws.grid.rebuild(positions);
+    permute(ws.grid.order(), positions, &mut ws.positions);
+    ws.lists.build(&ws.grid, &ws.positions);
+}
+
+impl Simulation {
+    /// Recomputes [`Simulation::densities`] and [`Simulation::pressures`] at the current
+    /// positions (they are otherwise those of the start of the last step; DFSPH's pressures
+    /// stay the last solve's). Changes nothing else: the next step is the same with or
+    /// without it.
+    pub fn refresh_densities(&mut self) {
+        let ws = &mut self.ws;
+        sort_by_cell(ws, &self.positions);
+        if let Some(b) = &mut self.boundary_particles {
+            b.update(&self.boundary, &ws.positions);
+        }
+        let n = ws.positions.len();
+        ws.densities.resize(n, 0.0);
+        let walls = self.boundary_particles.as_ref().map(|b| b.view());
+        passes::densities(
+            &ws.lists,
+            &ws.positions,
+            &self.kernels,
+            self.resolution.mass,
+            walls,
+            &mut ws.densities,
+        );
+        for (&i, &rho) in ws.grid.order().iter().zip(&ws.densities) {
+            self.densities[i as usize] = rho;
+        }
+        if self.scene.pressure.dfsph().is_none() {
+            let rho0 = self.resolution.rest_density;
+            passes::pressures(
+                &self.scene.pressure,
+                rho0,
+                &self.densities,
+                &mut self.pressures,
+            );
+        }
+    }
+
+    /// How far (m) the projection keeps a particle's centre off a wall. Boundary particles hold
+    /// the fluid off the wall at about its radius; the projection only catches what gets past
+    /// them, so it must not clip the fluid's rest position.
+    pub(super) fn projection_radius(&self) -> f32 {
+        match self.boundary_particles {
+            Some(_) => PROJECTION_WITH_PARTICLES * self.resolution.radius,
+            None => self.resolution.radius,
+        }
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let ws = &self.ws;
+        let bad = |values: &[Vec3]| {
+            use rayon::prelude::*;
+            values.par_iter().position_first(|v| !v.is_finite())
+        };
+        for (quantity, values) in [
+            ("position", &ws.next_positions),
+            ("velocity", &ws.next_velocities),
+        ] {
+            if let Some(k) = bad(values) {
+                return Err(SphError::NonFinite {
+                    time: self.time,
+                    quantity,
+                    id: ws.ids[k],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn commit_state(&mut self, dt: f32, end: f64, limit: crate::timestep::TimeStepLimit) {
+        self.update_collider_forces();
+        let ws = &mut self.ws;
+        std::mem::swap(&mut self.positions, &mut ws.next_positions);
+        std::mem::swap(&mut self.velocities, &mut ws.next_velocities);
+        std::mem::swap(&mut self.ids, &mut ws.ids);
+        std::mem::swap(&mut self.densities, &mut ws.densities);
+        std::mem::swap(&mut self.pressures, &mut ws.pressures);
+        if self.scene.pressure.dfsph().is_some() {
+            std::mem::swap(&mut self.warm_start, &mut ws.warm_start);
+        }
+        self.boundary.commit_poses(&ws.next_poses);
+        self.time = end;
+        self.max_acceleration = passes::max_length(&ws.accelerations);
+        let n = ws.positions.len();
+        let d = &mut self.diagnostics;
+        d.mean_neighbours = if n > 0 {
+            ws.lists.pair_count() as f32 / n as f32
+        } else {
+            0.0
+        };
+        d.time = self.time;
+        d.dt = dt;
+        d.limit = limit;
+        d.steps += 1;
+        d.pressure_solve = ws.dfsph.density_report;
+        d.divergence_solve = ws.dfsph.divergence_report;
+        self.update_density_diagnostics();
+        self.remove_outside_kill_box();
+        self.emit(dt);
+        self.update_motion_diagnostics();
+    }
+
+    /// The walls' reaction to the pressure of this step, while the step's sorted state is at hand.
+    fn update_collider_forces(&mut self) {
+        let Some(b) = &self.boundary_particles else {
+            return;
+        };
+        let scale = match self.scene.pressure.dfsph() {
+            Some(_) => self.resolution.gradient_correction,
+            None => 1.0,
+        };
+        let m = self.resolution.mass * scale;
+        let ws = &mut self.ws;
+        ws.force_weights.clear();
+        ws.force_weights.extend(
+            ws.pressures
+                .iter()
+                .zip(&ws.densities)
+                .map(|(p, rho)| m * p / (rho * rho)),
+        );
+        self.collider_forces = b.forces(
+            self.boundary.len(),
+            &ws.positions,
+            &ws.force_weights,
+            &self.kernels.density,
+        );
+    }
+
+    fn remove_outside_kill_box(&mut self) {
+        let Some(kill) = self.scene.kill_box else {
+            return;
+        };
+        let before = self.positions.len();
+        let mut keep = 0;
+        for i in 0..before {
+            if kill.contains(self.positions[i]) {
+                self.positions[keep] = self.positions[i];
+                self.velocities[keep] = self.velocities[i];
+                self.densities[keep] = self.densities[i];
+                self.pressures[keep] = self.pressures[i];
+                self.warm_start[keep] = self.warm_start[i];
+                self.ids[keep] = self.ids[i];
+                keep += 1;
+            }
+        }
+        self.positions.truncate(keep);
+        self.velocities.truncate(keep);
+        self.densities.truncate(keep);
+        self.pressures.truncate(keep);
+        self.warm_start.truncate(keep);
+        self.ids.truncate(keep);
+        self.diagnostics.removed += before - keep;
+    }
+
+    fn emit(&mut self, dt: f32) {
+        if self.emitters.is_empty() {
+            return;
+        }
+        let mut x = std::mem::take(&mut self.ws.next_positions);
+        let mut v = std::mem::take(&mut self.ws.next_velocities);
+        x.clear();
+        v.clear();
+        let samples = self.boundary_particles.as_ref().map_or(0, |b| b.len());
+        for e in &mut self.emitters {
+            let room = self
+                .scene
+                .max_particles
+                .saturating_sub(self.positions.len() + samples + x.len());
+            e.emit(self.time, dt, room, &self.positions, &mut x, &mut v);
+        }
+        // Through the same contact as the rest: a step never ends with a particle inside a
+        // collider, however the nozzle stands.
+        let radius = self.projection_radius();
+        let h = self.resolution.support_radius;
+        for (x, v) in x.iter_mut().zip(v.iter_mut()) {
+            self.boundary.resolve(&self.ws.next_poses, radius, h, x, v);
+        }
+        self.append(&x, &v);
+        self.diagnostics.emitted += x.len();
+        self.ws.next_positions = x;
+        self.ws.next_velocities = v;
+    }
+
+    fn update_density_diagnostics(&mut self) {
+        let rho0 = self.resolution.rest_density;
+        let n = self.densities.len();
+        let total =
+            passes::deterministic_sum(&self.densities, |&r| (r / rho0 - 1.0).max(0.0) as f64);
+        self.diagnostics.mean_density_error = if n > 0 {
+            (total / n as f64) as f32
+        } else {
+            0.0
+        };
+        self.diagnostics.max_density_error = self
+            .densities
+            .iter()
+            .fold(0.0f32, |m, &r| m.max(r / rho0 - 1.0));
+    }
+
+    pub(super) fn update_motion_diagnostics(&mut self) {
+        let m = self.resolution.mass as f64;
+        self.diagnostics.kinetic_energy =
+            0.5 * m * passes::deterministic_sum(&self.velocities, |v| v.length_squared() as f64);
+        self.diagnostics.max_speed = passes::max_length(&self.velocities);
+        self.diagnostics.particles = self.positions.len();
+    }
+}

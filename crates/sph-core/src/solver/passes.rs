@@ -1,0 +1,275 @@
+//! The per-particle passes of a step, public so that benchmarks can time each one. Each is a
+//! gather: particle `i` reads its neighbours and writes only its own slot, so the result is the
+//! same whatever the thread count.
+
+use super::PressureModel;
+pub use crate::boundary::BoundaryView;
+use crate::boundary::{Boundary, akinci2012};
+use crate::forces::surface_tension::akinci2013::Akinci2013;
+use crate::forces::surface_tension::muller2003_colour_field::Muller2003ColourField;
+use crate::forces::terms::{
+    Constants, Neighbour, Off, Own, PressureTerm, Sums, SurfaceTerm, ViscosityTerm,
+};
+use crate::forces::{
+    Interaction, Muller2003Viscosity, SurfaceTension, SurfaceTensionModel, artificial_viscosity,
+};
+use crate::kernel::Kernels;
+use crate::math::{Pose, Vec3};
+use crate::neighbour::NeighbourLists;
+use crate::state_equation::{Monaghan1992Force, Muller2003Force, PressureForce};
+use rayon::prelude::*;
+
+/// Density by SPH summation with the density kernel, self included, plus the boundary samples'
+/// share (Akinci et al. 2012, eq. 6): `ρ_i = m (W(0) + Σ_j W_ij) + Σ_b Ψ_b W_ib`.
+pub fn densities(
+    lists: &NeighbourLists,
+    x: &[Vec3],
+    k: &Kernels,
+    mass: f32,
+    boundary: Option<BoundaryView>,
+    out: &mut [f32],
+) {
+    let w = k.density;
+    let w0 = w.value_r2(0.0);
+    out.par_iter_mut().enumerate().for_each(|(i, rho)| {
+        let xi = x[i];
+        let sum: f32 = lists
+            .of(i)
+            .iter()
+            .map(|&j| w.value_r2((xi - x[j as usize]).length_squared()))
+            .sum();
+        let walls = boundary
+            .as_ref()
+            .map_or(0.0, |b| akinci2012::density(b, i, xi, &w));
+        *rho = mass * (w0 + sum) + walls;
+    });
+}
+
+/// Pressure from density by the state equation (DFSPH, which has none, never calls this).
+pub fn pressures(model: &PressureModel, rho0: f32, rho: &[f32], out: &mut [f32]) {
+    out.par_iter_mut()
+        .zip(rho.par_iter())
+        .for_each(|(p, &r)| *p = model.pressure(r, rho0).unwrap_or(0.0));
+}
+
+/// What the acceleration pass reads.
+pub struct ForceInputs<'a> {
+    /// Neighbour lists of the sorted particles.
+    pub lists: &'a NeighbourLists,
+    /// Sorted positions, m.
+    pub positions: &'a [Vec3],
+    /// Sorted velocities, m/s.
+    pub velocities: &'a [Vec3],
+    /// Densities, kg/m³.
+    pub densities: &'a [f32],
+    /// Pressures, Pa.
+    pub pressures: &'a [f32],
+    /// The kernels for the support radius.
+    pub kernels: Kernels,
+    /// The pressure force's discretisation; `None` leaves pressure out (DFSPH applies it in
+    /// its solves).
+    pub pressure_force: Option<PressureForce>,
+    /// Boundary samples, if the scene has boundary particles.
+    pub boundary: Option<BoundaryView<'a>>,
+    /// Particle mass, kg.
+    pub mass: f32,
+    /// Dynamic viscosity, Pa·s (0: off).
+    pub mu: f32,
+    /// Monaghan's `α c h` (m²/s), if artificial viscosity is on.
+    pub artificial: Option<f32>,
+    /// Surface tension, if on.
+    pub surface_tension: Option<SurfaceTension>,
+    /// Akinci's normals `h Σ m/ρ_j ∇W_poly6`; read only with that model.
+    pub normals: &'a [Vec3],
+    /// Rest density `ρ₀`, kg/m³.
+    pub rest_density: f32,
+    /// Gravity, m/s².
+    pub gravity: Vec3,
+    /// Interaction field, if on.
+    pub interaction: Option<Interaction>,
+}
+
+/// Accelerations `a_i = f_i/ρ_i + g + a_interaction` (the Monaghan pressure term is an
+/// acceleration already), with only the terms the scene turns on compiled in: a scene without
+/// viscosity or surface tension runs a loop without them.
+pub fn accelerations(input: &ForceInputs, out: &mut [Vec3]) {
+    match input.pressure_force {
+        None => with_pressure::<Off>(input, out),
+        Some(PressureForce::Monaghan1992) => with_pressure::<Monaghan1992Force>(input, out),
+        Some(PressureForce::Muller2003) => with_pressure::<Muller2003Force>(input, out),
+    }
+}
+
+fn with_pressure<P: PressureTerm>(input: &ForceInputs, out: &mut [Vec3]) {
+    if input.mu > 0.0 {
+        with_viscosity::<P, Muller2003Viscosity>(input, out)
+    } else {
+        with_viscosity::<P, Off>(input, out)
+    }
+}
+
+fn with_viscosity<P: PressureTerm, V: ViscosityTerm>(input: &ForceInputs, out: &mut [Vec3]) {
+    match input.surface_tension.map(|s| s.model) {
+        None => accelerations_with::<P, V, Off>(input, out),
+        Some(SurfaceTensionModel::Muller2003) => {
+            accelerations_with::<P, V, Muller2003ColourField>(input, out)
+        }
+        Some(SurfaceTensionModel::Akinci2013) => accelerations_with::<P, V, Akinci2013>(input, out),
+    }
+}
+
+/// The pass for one choice of terms: each neighbour pair offered to every term in turn, then
+/// the walls.
+fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm>(
+    input: &ForceInputs,
+    out: &mut [Vec3],
+) {
+    let c = constants(input);
+    let k = &input.kernels;
+    let h2 = k.density.support() * k.density.support();
+    out.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let (x, v, p, rho) = (
+            input.positions[i],
+            input.velocities[i],
+            input.pressures[i],
+            input.densities[i],
+        );
+        let own = Own {
+            i,
+            x,
+            v,
+            p,
+            rho,
+            p_over_rho2: p / (rho * rho),
+        };
+        let mut sums = Sums::default();
+        let mut surface = S::start(&c, &own);
+        for &j in input.lists.of(i) {
+            let j = j as usize;
+            let r = x - input.positions[j];
+            let r2 = r.length_squared();
+            let n = Neighbour {
+                j,
+                r,
+                r2,
+                d: r2.sqrt(),
+                v: input.velocities[j],
+                p: input.pressures[j],
+                rho: input.densities[j],
+            };
+            P::pair(&c, &own, &n, &mut sums);
+            V::pair(&c, &own, &n, &mut sums);
+            if let Some(alpha_c_h) = input.artificial {
+                artificial_viscosity::pair(alpha_c_h, h2, &k.density, c.mass, &own, &n, &mut sums);
+            }
+            S::pair(&c, &own, &n, &mut surface);
+        }
+        if let Some(b) = &input.boundary {
+            P::walls(&c, &own, b, &mut sums);
+            // The walls damp impacts too: else a particle that reaches a dry floor bounces off.
+            if let Some(alpha_c_h) = input.artificial {
+                akinci2012::friction(
+                    b,
+                    i,
+                    x,
+                    v,
+                    rho,
+                    alpha_c_h,
+                    h2,
+                    &k.density,
+                    &mut sums.acceleration,
+                );
+            }
+        }
+        let cohesion = S::finish(&c, surface, &mut sums);
+        let external = input.interaction.map_or(Vec3::ZERO, |f| f.acceleration(x));
+        *a = sums.force / rho + sums.acceleration + cohesion + input.gravity + external;
+    });
+}
+
+fn constants<'a>(input: &ForceInputs<'a>) -> Constants<'a> {
+    let tension = input
+        .surface_tension
+        .unwrap_or(SurfaceTension::muller2003(0.0, 0.0));
+    // Akinci's forces are in newtons; divided by the mass they are accelerations.
+    let gamma = input
+        .kernels
+        .cohesion
+        .gamma(tension.sigma, input.rest_density);
+    Constants {
+        kernels: input.kernels,
+        mass: input.mass,
+        mu_mass: input.mu * input.mass,
+        rest_density: input.rest_density,
+        tension,
+        gamma,
+        gamma_m: gamma * input.mass,
+        normals: input.normals,
+    }
+}
+
+/// Semi-implicit (symplectic) Euler: `v' = v + a dt`, then `x' = x + v' dt`.
+pub(crate) fn integrate(
+    dt: f32,
+    x: &[Vec3],
+    v: &[Vec3],
+    a: &[Vec3],
+    x_out: &mut [Vec3],
+    v_out: &mut [Vec3],
+) {
+    x_out
+        .par_iter_mut()
+        .zip(v_out.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (xo, vo))| {
+            *vo = v[i] + a[i] * dt;
+            *xo = x[i] + *vo * dt;
+        });
+}
+
+/// `v' = v + a dt`: the velocities DFSPH's density solve corrects.
+pub(crate) fn predict_velocities(dt: f32, v: &[Vec3], a: &[Vec3], out: &mut [Vec3]) {
+    out.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, vo)| *vo = v[i] + a[i] * dt);
+}
+
+/// `x' = x + v' dt` with the corrected velocities.
+pub(crate) fn advance_positions(dt: f32, x: &[Vec3], v: &[Vec3], out: &mut [Vec3]) {
+    out.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, xo)| *xo = x[i] + v[i] * dt);
+}
+
+/// Pushes every particle out of the colliders at their poses after the step, noting in
+/// `touched` which it moved.
+pub(crate) fn collide(
+    boundary: &Boundary,
+    poses: &[Pose],
+    radius: f32,
+    h: f32,
+    x: &mut [Vec3],
+    v: &mut [Vec3],
+    touched: &mut [bool],
+) {
+    x.par_iter_mut()
+        .zip(v.par_iter_mut())
+        .zip(touched.par_iter_mut())
+        .for_each(|((x, v), t)| *t = boundary.resolve(poses, radius, h, x, v));
+}
+
+/// The largest length of any vector (0 for none).
+pub(crate) fn max_length(values: &[Vec3]) -> f32 {
+    values
+        .par_iter()
+        .map(|v| v.length_squared())
+        .reduce(|| 0.0, f32::max)
+        .sqrt()
+}
+
+/// A sum whose rounding does not depend on the thread count: sequential, in storage order, in
+/// f64. It is O(N) once per step, far below the neighbour passes, and allocates nothing.
+pub(crate) fn deterministic_sum<T>(values: &[T], f: impl Fn(&T) -> f64) -> f64 {
+    // Folded from +0.0: `Sum` starts from −0.0, which an empty sum would report.
+    values.iter().map(f).fold(0.0, |a, b| a + b)
+}
