@@ -3,6 +3,7 @@
 //! 10k, 50k and 200k particles).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use sph_core::constants::WATER_SURFACE_TENSION;
 use sph_core::forces::SurfaceTension;
 use sph_core::neighbour::{NeighbourGrid, NeighbourLists};
 use sph_core::simulation::Kernels;
@@ -22,7 +23,7 @@ fn scene(particles: usize, surface_tension: bool) -> Scene {
     scene.blocks[0].jitter = 0.05;
     scene.blocks[0].seed = 2003;
     if surface_tension {
-        scene.surface_tension = Some(SurfaceTension::muller2003(0.0728, 7.065));
+        scene.surface_tension = Some(SurfaceTension::muller2003(WATER_SURFACE_TENSION, 7.065));
     }
     scene
 }
@@ -72,7 +73,7 @@ fn phases(c: &mut Criterion) {
             ("forces", None),
             (
                 "forces_surface_tension",
-                Some(SurfaceTension::muller2003(0.0728, 7.065)),
+                Some(SurfaceTension::muller2003(WATER_SURFACE_TENSION, 7.065)),
             ),
         ] {
             let input = ForceInputs {

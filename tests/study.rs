@@ -26,20 +26,19 @@ fn the_quick_study_writes_its_tables_and_plots() {
         String::from_utf8_lossy(&run.stderr)
     );
 
-    let cases = sph_core::study::grid(sph_core::study::Extent::Quick);
-    let csv = std::fs::read_to_string(out.join("study.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let cases = sph_study::grid(sph_study::Extent::Quick);
+    let mut reader = csv::Reader::from_path(out.join("study.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
     assert_eq!(rows.len(), cases.len());
-    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
     let (benchmark, ritter) = (column("benchmark"), column("front_past_ritter"));
     let (memory, cost) = (column("peak_memory_bytes"), column("wall_per_simulated_s"));
     for row in &rows {
         assert_eq!(row.len(), header.len(), "{row:?}");
         assert!(row[memory].parse::<u64>().unwrap() > 0, "{row:?}");
         assert!(row[cost].parse::<f64>().unwrap() > 0.0, "{row:?}");
-        if row[benchmark] == "dam_break" {
+        if &row[benchmark] == "dam_break" {
             let past: f64 = row[ritter].parse().unwrap();
             assert!(past <= 0.0, "the front passed Ritter's bound: {row:?}");
         }
@@ -47,22 +46,19 @@ fn the_quick_study_writes_its_tables_and_plots() {
     // Every case but the drops' is expected to measure all its metrics.
     let failed: Vec<_> = rows
         .iter()
-        .filter(|r| !r.last().unwrap().is_empty() && r[benchmark] != "droplet")
+        .filter(|r| !r[r.len() - 1].is_empty() && &r[benchmark] != "droplet")
         .collect();
     assert!(failed.is_empty(), "{failed:?}");
 
     let report = std::fs::read_to_string(out.join("study.md")).unwrap();
     assert!(report.contains("## For a given budget, the most accurate setting"));
-    for metric in sph_core::study::Metric::ALL
-        .into_iter()
-        .filter(|m| m.is_traded())
-    {
+    for metric in sph_study::Metric::ALL.into_iter().filter(|m| m.is_traded()) {
         let plot = out.join(format!("pareto_{}.png", metric.name()));
         assert_eq!(png_size(&plot), (900, 600), "{}", plot.display());
         assert!(report.contains(&format!("pareto_{}.png", metric.name())));
     }
     let json = std::fs::read_to_string(out.join("study.json")).unwrap();
-    let outcomes: Vec<sph_core::study::Outcome> = serde_json::from_str(&json).unwrap();
+    let outcomes: Vec<sph_study::Outcome> = serde_json::from_str(&json).unwrap();
     assert_eq!(outcomes.len(), cases.len());
     let _ = std::fs::remove_dir_all(&out);
 }

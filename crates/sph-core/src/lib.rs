@@ -19,6 +19,7 @@
 //! Units are SI throughout: metres, seconds, kilograms, pascals.
 
 pub mod boundary;
+pub mod constants;
 pub mod error;
 mod fluid;
 pub mod forces;
@@ -31,7 +32,6 @@ pub mod scene;
 pub mod simulation;
 pub mod solver;
 mod state_equation;
-pub mod study;
 pub mod timestep;
 
 /// How pressure is found, as a scene chooses it: the state equations (`state_equation/`), the

@@ -1,7 +1,8 @@
-//! DFSPH: it keeps density at rest to its tolerance, survives degenerate inputs, and is
-//! deterministic and resumable like the state-equation solvers.
+//! DFSPH: it keeps density at rest to its tolerance and survives degenerate inputs (its
+//! determinism and resumption are tested with every solver's, in `every_solver.rs`).
 
 use sph_core::boundary::{BoundaryModel, Collider};
+use sph_core::constants::GRAVITY;
 use sph_core::pressure::{Dfsph, PressureForce, PressureModel, Tait};
 use sph_core::scene::{Block, Fluid};
 use sph_core::timestep::tightest;
@@ -45,37 +46,11 @@ fn an_isolated_particle_falls_freely_instead_of_dividing_by_zero() {
     sim.advance(0.5).unwrap();
     assert!(finite(&sim));
     let v = sim.velocities()[0];
-    assert!((v.y + 9.81 * 0.5).abs() < 1e-3, "free fall gives {v}");
-    assert_eq!(sim.pressures()[0], 0.0);
-}
-
-#[test]
-fn coincident_particles_are_refused_and_a_tight_cluster_stays_finite() {
-    let mut sim = Simulation::new(free_dfsph()).unwrap();
-    let same = vec![Vec3::splat(0.3); 8];
-    // Exactly coincident particles are refused (no kernel gradient could part them); a
-    // cluster a tenth of a millimetre apart is accepted and must stay finite.
-    let refused = sim.add_particles(&same, &[Vec3::ZERO; 8]);
     assert!(
-        matches!(
-            refused,
-            Err(SphError::InvalidArgument {
-                name: "positions",
-                ..
-            })
-        ),
-        "{refused:?}"
+        (v.y + GRAVITY as f32 * 0.5).abs() < 1e-3,
+        "free fall gives {v}"
     );
-    assert_eq!(sim.len(), 0);
-    let mut near = same.clone();
-    near.iter_mut()
-        .enumerate()
-        .for_each(|(i, p)| p.x += i as f32 * 1e-4);
-    sim.add_particles(&near, &[Vec3::ZERO; 8]).unwrap();
-    for _ in 0..50 {
-        sim.advance(1e-2).unwrap();
-        assert!(finite(&sim));
-    }
+    assert_eq!(sim.pressures()[0], 0.0);
 }
 
 #[test]
@@ -140,7 +115,7 @@ fn steps_are_milliseconds_long_where_weakly_compressible_ones_are_tenths() {
     let d = dfsph.diagnostics();
     let mut tait = dfsph_scene(0.04);
     tait.pressure = PressureModel::Tait(Tait {
-        speed_of_sound: 10.0 * (2.0 * 9.81f32 * 0.4).sqrt(),
+        speed_of_sound: 10.0 * (2.0 * GRAVITY as f32 * 0.4).sqrt(),
         ..Tait::default()
     });
     let mut tait = Simulation::new(tait).unwrap();
@@ -161,47 +136,6 @@ fn steps_are_milliseconds_long_where_weakly_compressible_ones_are_tenths() {
         tait.diagnostics().dt
     );
     assert!(tait.diagnostics().steps > 3 * d.steps);
-}
-
-#[test]
-fn results_are_bitwise_identical_with_one_and_two_threads() {
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let mut sim = Simulation::new(dfsph_scene(0.04)).unwrap();
-            sim.advance(0.1).unwrap();
-            (
-                sim.positions().to_vec(),
-                sim.velocities().to_vec(),
-                sim.pressures().to_vec(),
-                *sim.diagnostics(),
-                sim.collider_forces().to_vec(),
-            )
-        })
-    };
-    let (one, two) = (run(1), run(2));
-    assert!(one.3.steps > 10);
-    assert_eq!(one.0, two.0, "positions differ");
-    assert_eq!(one.1, two.1, "velocities differ");
-    assert_eq!(one.2, two.2, "pressures differ");
-    assert_eq!(one.3, two.3, "diagnostics differ");
-    assert_eq!(one.4, two.4, "collider forces differ");
-}
-
-#[test]
-fn a_resumed_checkpoint_continues_bit_for_bit_with_its_warm_start() {
-    let mut whole = Simulation::new(dfsph_scene(0.04)).unwrap();
-    whole.advance_to(0.1).unwrap();
-    let text = serde_json::to_string(&whole.checkpoint()).unwrap();
-    whole.advance_to(0.2).unwrap();
-    let mut resumed = Simulation::from_checkpoint(serde_json::from_str(&text).unwrap()).unwrap();
-    resumed.advance_to(0.2).unwrap();
-    assert_eq!(resumed.positions(), whole.positions());
-    assert_eq!(resumed.velocities(), whole.velocities());
-    assert_eq!(resumed.diagnostics(), whole.diagnostics());
 }
 
 #[test]

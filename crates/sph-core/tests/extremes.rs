@@ -3,6 +3,7 @@
 //! its tank.
 
 use sph_core::boundary::{BoundaryModel, Collider};
+use sph_core::constants::GRAVITY;
 use sph_core::pressure::{Dfsph, Muller2003, PressureModel, Tait};
 use sph_core::scene::{Block, Fluid};
 use sph_core::{Scene, Simulation, Vec3};
@@ -71,7 +72,7 @@ fn a_lattice_jittered_by_half_a_spacing_settles() {
         }
         let d = sim.diagnostics();
         // The column's potential energy scale, m g H/2 over all particles.
-        let scale = sim.len() as f64 * sim.resolution().mass as f64 * 9.81 * 0.05;
+        let scale = sim.len() as f64 * sim.resolution().mass as f64 * GRAVITY * 0.05;
         println!(
             "{name}: peak kinetic energy {:.2e} of mgH/2, after 0.5 s {:.2e}",
             peak / scale,

@@ -3,14 +3,15 @@
 
 use crate::errors::{OrRaise, raise};
 use pyo3::prelude::*;
-use sph_core::study::{self, Case, Extent};
+use sph_study::{Case, Extent};
 
 /// The cases of the study grid (`quick` for the coarse one), as a JSON list.
 #[pyfunction]
 #[pyo3(signature = (quick = true))]
 pub(crate) fn study_cases(py: Python<'_>, quick: bool) -> PyResult<String> {
     let extent = if quick { Extent::Quick } else { Extent::Full };
-    serde_json::to_string(&study::grid(extent)).map_err(|e| raise(py, "SphError", e.to_string()))
+    serde_json::to_string(&sph_study::grid(extent))
+        .map_err(|e| raise(py, "SphError", e.to_string()))
 }
 
 /// Runs one case given as JSON and returns its outcome as JSON, with the GIL released. The
@@ -25,15 +26,7 @@ pub(crate) fn run_study_case(py: Python<'_>, case: &str) -> PyResult<String> {
         )
     })?;
     let outcome = py
-        .detach(|| {
-            crate::ALLOCATOR.reset_peak_usage();
-            let before = crate::ALLOCATOR.current_usage();
-            study::run_case(&case).map(|mut o| {
-                o.peak_memory_bytes =
-                    Some(crate::ALLOCATOR.peak_usage().saturating_sub(before) as u64);
-                o
-            })
-        })
+        .detach(|| sph_study::run_case_measured(&case, &crate::ALLOCATOR))
         .or_raise(py)?;
     serde_json::to_string(&outcome).map_err(|e| raise(py, "SphError", e.to_string()))
 }

@@ -103,7 +103,7 @@ pub struct Scene {
 }
 
 fn default_gravity() -> Vec3 {
-    Vec3::new(0.0, -9.81, 0.0)
+    Vec3::new(0.0, -(crate::constants::GRAVITY as f32), 0.0)
 }
 
 fn default_max_particles() -> usize {

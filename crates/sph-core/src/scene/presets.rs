@@ -2,6 +2,7 @@
 
 use super::{Block, Fluid, KillBox, Scene};
 use crate::boundary::{BoundaryModel, Collider};
+use crate::constants::{GRAVITY, MARTIN_MOYCE_WIDTH, WATER_SURFACE_TENSION};
 use crate::forces::{SurfaceTension, Viscosity};
 use crate::kernel::SmoothingKernel;
 use crate::math::Vec3;
@@ -31,7 +32,7 @@ pub fn muller2003_water() -> Scene {
         }),
         pressure_force: PressureForce::Muller2003,
         viscosity: Some(Viscosity { mu: 3.5 }),
-        surface_tension: Some(SurfaceTension::muller2003(0.0728, 7.065)),
+        surface_tension: Some(SurfaceTension::muller2003(WATER_SURFACE_TENSION, 7.065)),
         boundary: BoundaryModel::Collide,
         ..Scene::default()
     }
@@ -49,7 +50,7 @@ pub fn stiffness_for_column(height: f32, gravity: f32) -> f32 {
 /// for 1 % density variation, and light viscosity.
 pub fn dam_break(particles: usize) -> Scene {
     let side = 0.4;
-    let k = stiffness_for_column(side, 9.81);
+    let k = stiffness_for_column(side, GRAVITY as f32);
     Scene {
         fluid: Fluid {
             spacing: Some(side / (particles.max(1) as f32).cbrt()),
@@ -94,9 +95,9 @@ pub fn dfsph_dam_break(spacing: f32) -> Scene {
 /// depth `depth` (m) of a tank 8a long and 3a high, at spacing `spacing` (m), with Tait's state
 /// equation at ten times the free-fall speed. The front `z` runs along +x from the back wall at 0.
 pub fn martin_moyce(spacing: f32, depth: f32) -> Scene {
-    let a = 0.05715f32;
+    let a = MARTIN_MOYCE_WIDTH;
     let height = 2.0 * a;
-    let c = 10.0 * (2.0 * 9.81 * height).sqrt();
+    let c = 10.0 * (2.0 * GRAVITY as f32 * height).sqrt();
     let tank_max = Vec3::new(8.0 * a, 3.0 * a, depth);
     Scene {
         fluid: Fluid {

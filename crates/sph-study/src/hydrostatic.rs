@@ -5,15 +5,15 @@
 //! to the floor, and compared with the weight per area `ρ₀gH`, `H` the height the fluid's mass
 //! has at rest density. Averaging matters for DFSPH, whose pressure alternates step to step.
 
-use super::{Measured, Metric};
-use crate::solver::PressureModel;
-use crate::{Scene, Simulation, presets};
+use crate::{Measured, Metric, measure};
+use sph_core::constants::GRAVITY as G;
+use sph_core::pressure::PressureModel;
+use sph_core::{Scene, Simulation, presets};
 
 /// Tank width and water height, m.
 const SIZE: f32 = 0.1;
 /// The free-fall speed `√(2gH)` of the water's height, m/s.
 pub(super) const SPEED: f32 = 1.4007;
-const G: f64 = 9.81;
 const SETTLE: f64 = 1.0;
 const AVERAGED: f64 = 0.1;
 const SAMPLES: usize = 20;
@@ -56,34 +56,19 @@ pub(super) fn run(sim: &mut Simulation) -> Measured {
     out
 }
 
-/// The interior's pressure fitted as `p(y) = p₀ + s y` by least squares, at `y = 0` (Pa).
+/// The interior's pressure fitted as `p(y) = p₀ + s y` by least squares, at `y = 0` (Pa): one
+/// support radius off the walls, the floor and the surface at `depth` (m).
 fn floor_pressure(sim: &Simulation, depth: f64) -> f64 {
     let h = sim.resolution().support_radius;
     let top = depth as f32 - h;
     let inside = |v: f32| v > h && v < SIZE - h;
-    let (mut n, mut sy, mut sp, mut syy, mut syp) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (x, &p) in sim.positions().iter().zip(sim.pressures()) {
-        if inside(x.x) && inside(x.z) && x.y > h && x.y < top {
-            let (y, p) = (f64::from(x.y), f64::from(p));
-            n += 1.0;
-            sy += y;
-            sp += p;
-            syy += y * y;
-            syp += y * p;
-        }
-    }
-    let denominator = n * syy - sy * sy;
-    if n < 2.0 || denominator <= 0.0 {
-        return sp / n.max(1.0);
-    }
-    let slope = (n * syp - sy * sp) / denominator;
-    (sp - slope * sy) / n
+    measure::pressure_fit(sim, |x| inside(x.x) && inside(x.z) && x.y > h && x.y < top).1
 }
 
 #[cfg(test)]
 mod tests {
     #[test]
     fn the_characteristic_speed_is_free_fall_from_the_surface() {
-        assert!((super::SPEED - (2.0 * 9.81 * super::SIZE).sqrt()).abs() < 1e-4);
+        assert!((super::SPEED - (2.0 * super::G as f32 * super::SIZE).sqrt()).abs() < 1e-4);
     }
 }

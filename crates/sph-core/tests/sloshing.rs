@@ -3,6 +3,7 @@
 //! DFSPH and boundary particles.
 
 use sph_core::boundary::{BoundaryModel, Collider};
+use sph_core::constants::GRAVITY;
 use sph_core::pressure::{Dfsph, PressureModel, Tait};
 use sph_core::scene::{Block, Fluid};
 use sph_core::{Scene, Simulation, Vec3};
@@ -18,7 +19,7 @@ const FRAME: f64 = 0.01;
 /// The first sloshing mode of the tank, `ω² = g k tanh(kH)` with `k = π/L`, rad/s.
 fn resonance() -> f32 {
     let k = std::f32::consts::PI / LENGTH;
-    (9.81 * k * (k * WATER).tanh()).sqrt()
+    (GRAVITY as f32 * k * (k * WATER).tanh()).sqrt()
 }
 
 fn scene(pressure: PressureModel, boundary: BoundaryModel) -> Scene {
@@ -72,7 +73,7 @@ fn shake(mut sim: Simulation, seconds: f64) -> (usize, f32) {
 #[test]
 fn ten_seconds_of_resonant_sloshing_lose_no_particle() {
     let tait = PressureModel::Tait(Tait {
-        speed_of_sound: 10.0 * (2.0f32 * 9.81 * WATER).sqrt(),
+        speed_of_sound: 10.0 * (2.0 * GRAVITY as f32 * WATER).sqrt(),
         ..Tait::default()
     });
     let dfsph = PressureModel::Dfsph(Dfsph::default());

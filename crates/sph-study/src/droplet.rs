@@ -13,14 +13,15 @@
 //! axis of the cube (a sphere), so δ is 1 for the starting cube and 0 once round.
 
 use super::{Measured, Metric};
-use crate::forces::{SurfaceTension, Viscosity};
-use crate::scene::{Block, Fluid};
-use crate::{Scene, Simulation, Vec3};
+use sph_core::constants::WATER_SURFACE_TENSION;
+use sph_core::forces::{SurfaceTension, Viscosity};
+use sph_core::scene::{Block, Fluid};
+use sph_core::{Scene, Simulation, Vec3};
 
 /// The drop's radius, m.
 const RADIUS: f32 = 0.01;
 /// Water's surface tension, N/m.
-const SIGMA: f32 = 0.0728;
+const SIGMA: f32 = WATER_SURFACE_TENSION;
 const RHO0: f32 = 1000.0;
 /// The capillary speed `√(2σ/(ρ₀R))`, m/s.
 pub(super) const SPEED: f32 = 0.120_664;

@@ -1,19 +1,34 @@
 //! The study's tables: one CSV row per run, and the markdown report with the recommendations,
 //! the stability tables and every run.
 
-use super::Findings;
+use crate::Findings;
+use crate::pareto::best_within;
+use crate::stability::{Stepping, Trial, Verdict};
+use crate::{Extent, Metric, Outcome};
 use sph_core::boundary::BoundaryModel;
 use sph_core::kernel::SmoothingKernel;
-use sph_core::study::pareto::best_within;
-use sph_core::study::stability::{Stepping, Trial, Verdict};
-use sph_core::study::{Extent, Metric, Outcome};
 use sph_core::timestep::MAX_ACOUSTIC_CFL;
 use std::fmt::Write;
 use std::path::PathBuf;
 
-const COLUMNS: &str = "label,benchmark,resolution,solver,cfl,support_ratio,boundary,kernel,\
-particles,spacing_m,simulated_s,steps,wall_s,wall_per_simulated_s,particle_steps_per_s,\
-peak_memory_bytes";
+const COLUMNS: [&str; 16] = [
+    "label",
+    "benchmark",
+    "resolution",
+    "solver",
+    "cfl",
+    "support_ratio",
+    "boundary",
+    "kernel",
+    "particles",
+    "spacing_m",
+    "simulated_s",
+    "steps",
+    "wall_s",
+    "wall_per_simulated_s",
+    "particle_steps_per_s",
+    "peak_memory_bytes",
+];
 
 fn kernel_name(k: Option<SmoothingKernel>) -> &'static str {
     match k {
@@ -32,45 +47,47 @@ fn boundary_name(b: BoundaryModel) -> &'static str {
 }
 
 /// One row per run; a metric a benchmark does not give is empty, and so is a failure if none.
-pub fn csv(outcomes: &[Outcome]) -> String {
-    let mut s = String::from(COLUMNS);
-    for m in Metric::ALL {
-        let _ = write!(s, ",{}", m.name());
-    }
-    s.push_str(",failure\n");
+/// Fields are quoted where they need it (a failure's message may hold commas and quotes).
+pub fn csv(outcomes: &[Outcome]) -> Result<String, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let metrics = Metric::ALL.iter().map(|m| m.name());
+    w.write_record(COLUMNS.iter().copied().chain(metrics).chain(["failure"]))?;
     for o in outcomes {
-        let c = &o.case;
-        let _ = write!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.0},{}",
-            c.label(),
-            c.benchmark.name(),
-            c.resolution,
-            c.solver.name(),
-            c.cfl,
-            c.support_ratio,
-            boundary_name(c.boundary),
-            kernel_name(c.kernel),
-            o.particles,
-            o.spacing,
-            o.simulated,
-            o.steps,
-            o.wall_seconds,
-            o.wall_per_simulated(),
-            o.particle_steps_per_second(),
-            o.peak_memory_bytes.map_or(String::new(), |b| b.to_string())
-        );
-        for m in Metric::ALL {
-            let v = o
-                .metrics
-                .get(&m)
-                .map_or(String::new(), |v| format!("{v:.6}"));
-            let _ = write!(s, ",{v}");
-        }
-        let failure = o.failure.as_deref().unwrap_or("").replace(['"', ','], ";");
-        let _ = writeln!(s, ",{failure}");
+        w.write_record(row(o))?;
     }
-    s
+    let bytes = w.into_inner().map_err(|e| e.into_error())?;
+    Ok(String::from_utf8(bytes).expect("every field is a Rust string"))
+}
+
+fn row(o: &Outcome) -> Vec<String> {
+    let c = &o.case;
+    let mut fields = vec![
+        c.label(),
+        c.benchmark.name().to_string(),
+        c.resolution.to_string(),
+        c.solver.name().to_string(),
+        c.cfl.to_string(),
+        c.support_ratio.to_string(),
+        boundary_name(c.boundary).to_string(),
+        kernel_name(c.kernel).to_string(),
+        o.particles.to_string(),
+        o.spacing.to_string(),
+        o.simulated.to_string(),
+        o.steps.to_string(),
+        format!("{:.4}", o.wall_seconds),
+        format!("{:.4}", o.wall_per_simulated()),
+        format!("{:.0}", o.particle_steps_per_second()),
+        o.peak_memory_bytes.map_or(String::new(), |b| b.to_string()),
+    ];
+    for m in Metric::ALL {
+        let v = o
+            .metrics
+            .get(&m)
+            .map_or(String::new(), |v| format!("{v:.6}"));
+        fields.push(v);
+    }
+    fields.push(o.failure.clone().unwrap_or_default());
+    fields
 }
 
 /// The progress line of one run.
@@ -296,7 +313,7 @@ pub fn markdown(f: &Findings, plots: &[(Metric, PathBuf)]) -> String {
          benchmark), solver (Müller's gas soft and stiff, Tait, DFSPH loose and tight), CFL \
          factor, support radius `h/d`, boundary model, density kernel (Wendland C2 unless the \
          setting names another); each benchmark's settings, metrics and \
-         protocols are documented in `sph_core::study`. All accumulation is f32 with f64 \
+         protocols are documented in `sph_study`. All accumulation is f32 with f64 \
          energies and moments; there is no other precision choice to sweep.\n\n",
         match f.extent {
             Extent::Quick => "quick",

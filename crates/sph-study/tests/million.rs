@@ -6,6 +6,7 @@ use sph_core::boundary::{BoundaryModel, Collider};
 use sph_core::pressure::{Dfsph, PressureModel, Tait};
 use sph_core::scene::{Block, Fluid};
 use sph_core::{Scene, Simulation, Vec3};
+use sph_study::measure::peak_memory;
 
 #[global_allocator]
 static ALLOCATOR: PeakAlloc = PeakAlloc;
@@ -28,16 +29,16 @@ fn million(pressure: PressureModel, boundary: BoundaryModel) -> Scene {
 /// Builds the scene and takes two steps; returns the particles and the peak heap per particle
 /// (bytes) above what was held before.
 fn peak_per_particle(scene: Scene) -> (usize, f64) {
-    ALLOCATOR.reset_peak_usage();
-    let before = ALLOCATOR.current_usage();
-    let mut sim = Simulation::new(scene).unwrap();
-    for _ in 0..2 {
-        let (_, dt) = sph_core::timestep::tightest(&sim.time_step_limits());
-        sim.step(dt.min(1e-3)).unwrap();
-    }
-    assert!(sim.positions().iter().all(|p| p.is_finite()));
-    let n = sim.len();
-    (n, (ALLOCATOR.peak_usage() - before) as f64 / n as f64)
+    let (n, peak) = peak_memory(&ALLOCATOR, || {
+        let mut sim = Simulation::new(scene).unwrap();
+        for _ in 0..2 {
+            let (_, dt) = sph_core::timestep::tightest(&sim.time_step_limits());
+            sim.step(dt.min(1e-3)).unwrap();
+        }
+        assert!(sim.positions().iter().all(|p| p.is_finite()));
+        sim.len()
+    });
+    (n, peak as f64 / n as f64)
 }
 
 /// The arrays a state-equation step holds per particle: about 20 fields of 4–12 bytes, the

@@ -1,5 +1,10 @@
-//! The speed–accuracy study: validation benchmarks run over a grid of settings, each run
-//! reporting what it cost and how far it is from experiment or theory.
+//! # sph-study
+//!
+//! The speed–accuracy study of sphfluid: validation benchmarks run over a grid of settings, each
+//! run reporting what it cost and how far it is from experiment or theory; the stability sweeps
+//! ([`stability`]); the Pareto fronts ([`pareto`]); the measuring helpers the benchmarks and
+//! the tests share ([`measure`]); and the report writers ([`report`], the plots and
+//! [`run_study`], which `sphfluid study` and `sphfluid.study` call).
 //!
 //! A [`Case`] is one benchmark at one setting of every knob; [`run_case`] runs it and returns
 //! an [`Outcome`]. Runs are independent and deterministic (the metrics of a case are the same on
@@ -9,19 +14,24 @@
 mod dam_break;
 mod droplet;
 mod hydrostatic;
+pub mod measure;
 pub mod pareto;
+mod plot;
 pub mod reference;
+pub mod report;
+mod run;
 pub mod stability;
 
-use crate::boundary::BoundaryModel;
-use crate::error::SphError;
-use crate::forces::SurfaceTensionModel;
-use crate::kernel::SmoothingKernel;
-use crate::problems::Problems;
-use crate::solver::{PressureModel, dfsph::Dfsph};
-use crate::state_equation::{Muller2003, Tait};
-use crate::{Scene, Simulation};
+pub use run::{Findings, StudyError, run_case_measured, run_study, write};
+
 use serde::{Deserialize, Serialize};
+use sph_core::boundary::BoundaryModel;
+use sph_core::error::SphError;
+use sph_core::forces::SurfaceTensionModel;
+use sph_core::kernel::SmoothingKernel;
+use sph_core::pressure::{Dfsph, Muller2003, PressureModel, Tait};
+use sph_core::problems::Problems;
+use sph_core::{Scene, Simulation};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::time::Instant;

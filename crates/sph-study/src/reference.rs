@@ -2,12 +2,9 @@
 //! crate as the CSV files of `../shared/reference/` (headers and sources kept).
 
 /// Surge front `Z = z/a` against `T = t √(2g/a)`, both transcriptions of the paper's table.
-const FRONT: &str = include_str!("../../data/martin_moyce_1952_n2_a2.25in_front_table.csv");
+const FRONT: &str = include_str!("../data/martin_moyce_1952_n2_a2.25in_front_table.csv");
 /// Residual column height `H = η/(2a)` against `τ = t √(g/a)`.
-const HEIGHT: &str = include_str!("../../data/martin_moyce_1952_n2_a2.25in_height_table.csv");
-
-/// Column width `a` of the experiment, m (2.25 in).
-pub const COLUMN_WIDTH: f32 = 0.05715;
+const HEIGHT: &str = include_str!("../data/martin_moyce_1952_n2_a2.25in_height_table.csv");
 
 /// The rows of a reference CSV after its `#` header and column names, as (x, y) from the last
 /// two columns.

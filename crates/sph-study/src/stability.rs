@@ -8,25 +8,23 @@
 //! naming the limit.
 
 use super::droplet::THRESHOLD_TIMES_H;
-use crate::boundary::Collider;
-use crate::error::SphError;
-use crate::forces::{SurfaceTension, SurfaceTensionModel, Viscosity};
-use crate::kernel::Cohesion;
-use crate::scene::{Block, Fluid};
-use crate::solver::PressureModel;
-use crate::state_equation::Muller2003;
-use crate::timestep::MAX_ACOUSTIC_CFL;
-use crate::timestep::{TimeStepLimit, tightest};
-use crate::{Scene, Simulation, Vec3};
+use crate::measure;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use sph_core::boundary::Collider;
+use sph_core::constants::{GRAVITY as G, WATER_SURFACE_TENSION as WATER_TENSION, WATER_VISCOSITY};
+use sph_core::error::SphError;
+use sph_core::forces::{SurfaceTension, SurfaceTensionModel, Viscosity};
+use sph_core::kernel::Cohesion;
+use sph_core::pressure::{Muller2003, PressureModel};
+use sph_core::scene::{Block, Fluid};
+use sph_core::timestep::MAX_ACOUSTIC_CFL;
+use sph_core::timestep::{TimeStepLimit, tightest};
+use sph_core::{Scene, Simulation, Vec3};
 
 const SPACING: f32 = 0.02;
 /// The water block's side, m; the tank is as wide and twice as high.
 const SIDE: f32 = 0.12;
-const WATER_VISCOSITY: f32 = 1e-3;
-const WATER_TENSION: f32 = 0.0728;
-const G: f64 = 9.81;
 /// Energy above the bound, over `MgH/2`, that still counts as none. Symplectic Euler keeps a
 /// nearby "shadow" energy, not `KE + PE` itself, so at `λ = 1` without viscosity the measured
 /// energy wobbles up to 0.3 % above the start and back; a real instability grows past any
@@ -146,9 +144,7 @@ fn tank_max() -> Vec3 {
 
 /// Whether every particle is inside the tank.
 fn in_tank(sim: &Simulation) -> bool {
-    sim.positions()
-        .iter()
-        .all(|p| p.cmpge(Vec3::ZERO).all() && p.cmple(tank_max()).all())
+    measure::in_box(sim, Vec3::ZERO, tank_max(), 0.0)
 }
 
 /// Total kinetic plus gravitational energy above the floor, plus the energy compression stores
@@ -416,7 +412,7 @@ pub fn critical_cfl(stiffness: f32) -> Result<CriticalCfl, SphError> {
     let probe = Simulation::new(tank(&knobs))?;
     let h = probe.resolution().support_radius;
     let c = stiffness.sqrt();
-    let defaults = crate::timestep::TimeStepping::default();
+    let defaults = sph_core::timestep::TimeStepping::default();
     let stable = |lambda: f32| -> Result<bool, SphError> {
         let mut scene = tank(&knobs);
         scene.time.fixed_dt_tolerance = 100.0;

@@ -1,10 +1,11 @@
 //! Akinci et al. (2013) surface tension: pairwise, so momentum is conserved; it pulls a cube
 //! of water round; a tight cluster stays finite.
 
+use sph_core::constants::WATER_SURFACE_TENSION;
 use sph_core::forces::{SurfaceTension, SurfaceTensionModel};
 use sph_core::scene::{Block, Fluid};
-use sph_core::study::{Benchmark, Case, Metric, Solver, run_case};
 use sph_core::{Scene, Simulation, Vec3};
+use sph_study::{Benchmark, Case, Metric, Solver, run_case};
 
 fn free_blob(model: SurfaceTensionModel) -> Scene {
     let mut block = Block::cuboid(Vec3::ZERO, Vec3::splat(0.01));
@@ -16,7 +17,7 @@ fn free_blob(model: SurfaceTensionModel) -> Scene {
         },
         surface_tension: Some(SurfaceTension {
             model,
-            ..SurfaceTension::akinci2013(0.0728)
+            ..SurfaceTension::akinci2013(WATER_SURFACE_TENSION)
         }),
         gravity: Vec3::ZERO,
         blocks: vec![block],

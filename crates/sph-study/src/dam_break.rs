@@ -6,13 +6,13 @@
 //! is the same walk up the particles within 1.5 spacings of the back wall. No time shift is
 //! applied to the simulation (the gate is removed instantly at t = 0).
 
-use super::reference::{self, COLUMN_WIDTH as A};
-use super::{Measured, Metric};
-use crate::{Scene, Simulation, presets};
+use super::reference;
+use super::{Measured, Metric, measure};
+use sph_core::constants::{GRAVITY as G, MARTIN_MOYCE_WIDTH as A};
+use sph_core::{Scene, Simulation, presets};
 
 /// The free-fall speed `√(2gH)` of the column, m/s.
 pub(super) const SPEED: f32 = 1.4976;
-const G: f64 = 9.81;
 /// Scored up to this `T = t √(2g/a)`, as the issue asks.
 const T_MAX: f64 = 3.0;
 
@@ -44,7 +44,7 @@ pub(super) fn run(sim: &mut Simulation) -> Measured {
             out.failure = Some(e.to_string());
             return out;
         }
-        samples.push((t, front(sim), height(sim)));
+        samples.push((t, measure::front(sim, A), measure::height(sim, A)));
     }
     let at = |t: f64| samples.iter().find(|s| s.0 == t).copied();
     let front_errors = fronts
@@ -69,54 +69,12 @@ fn rms(errors: impl Iterator<Item = f64>) -> f64 {
     (sum / n.max(1) as f64).sqrt()
 }
 
-/// The surge front `Z = z/a`.
-pub(super) fn front(sim: &Simulation) -> f64 {
-    let d = sim.resolution().spacing;
-    let x = sim.positions().iter().map(|p| p.x).collect();
-    f64::from(connected_extent(x, 2.0 * d) + 0.5 * d) / f64::from(A)
-}
-
-/// The residual height at the back wall `H = η/(2a)`.
-pub(super) fn height(sim: &Simulation) -> f64 {
-    let d = sim.resolution().spacing;
-    let y = sim
-        .positions()
-        .iter()
-        .filter(|p| p.x < 1.5 * d)
-        .map(|p| p.y)
-        .collect();
-    f64::from(connected_extent(y, 2.0 * d) + 0.5 * d) / f64::from(2.0 * A)
-}
-
-/// The largest value reached from the smallest without a step wider than `gap`; 0 for none.
-pub(super) fn connected_extent(mut values: Vec<f32>, gap: f32) -> f32 {
-    values.sort_by(f32::total_cmp);
-    let Some((&first, rest)) = values.split_first() else {
-        return 0.0;
-    };
-    let mut last = first;
-    for &v in rest {
-        if v - last > gap {
-            break;
-        }
-        last = v;
-    }
-    last
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn the_walk_stops_at_the_first_wide_gap() {
-        assert_eq!(connected_extent(vec![0.3, 0.0, 0.1, 0.2, 0.9], 0.15), 0.3);
-        assert_eq!(connected_extent(vec![0.5], 0.1), 0.5);
-        assert_eq!(connected_extent(Vec::new(), 0.1), 0.0);
-    }
-
-    #[test]
     fn the_characteristic_speed_is_the_columns_free_fall() {
-        assert!((SPEED - (2.0 * 9.81 * 2.0 * A).sqrt()).abs() < 1e-4);
+        assert!((SPEED - (2.0 * G as f32 * 2.0 * A).sqrt()).abs() < 1e-4);
     }
 }

@@ -1,6 +1,7 @@
 //! The Martin & Moyce dam break runs 5 s of simulated time with no particle leaving its tank.
 
 use sph_core::boundary::BoundaryModel;
+use sph_core::constants::{GRAVITY, MARTIN_MOYCE_WIDTH};
 use sph_core::presets::martin_moyce;
 use sph_core::pressure::{Dfsph, PressureModel};
 use sph_core::{Simulation, Vec3};
@@ -10,7 +11,7 @@ fn dam_break_keeps_every_particle_in_the_tank_for_five_seconds() {
     let depth = 0.03;
     let mut sim = Simulation::new(martin_moyce(0.006, depth)).unwrap();
     let n = sim.len();
-    let a = 0.05715f32;
+    let a = MARTIN_MOYCE_WIDTH;
     let tank = Vec3::new(8.0 * a, 3.0 * a, depth);
     let r = sim.wall_standoff();
     let mut front_max = 0.0f32;
@@ -58,7 +59,7 @@ fn dfsph_dam_break_keeps_every_particle_in_the_tank_for_five_seconds() {
     let depth = 0.03;
     let mut sim = Simulation::new(dfsph_column(0.006, depth)).unwrap();
     let n = sim.len();
-    let a = 0.05715f32;
+    let a = MARTIN_MOYCE_WIDTH;
     let tank = Vec3::new(8.0 * a, 3.0 * a, depth);
     let tolerance = Dfsph::default().density_tolerance;
     let mut worst = 0.0f32;
@@ -90,12 +91,12 @@ fn dfsph_dam_break_keeps_every_particle_in_the_tank_for_five_seconds() {
 /// The surge front `Z = x/a` at dimensionless times `T = t √(2g/a)`: the 99th percentile of the
 /// particles' x, so that a lone splash does not count.
 fn fronts(scene: sph_core::Scene, times: &[f64]) -> Vec<f32> {
-    let a = 0.05715f64;
+    let a = f64::from(MARTIN_MOYCE_WIDTH);
     let mut sim = Simulation::new(scene).unwrap();
     times
         .iter()
         .map(|t| {
-            sim.advance_to(t / (2.0 * 9.81 / a).sqrt()).unwrap();
+            sim.advance_to(t / (2.0 * GRAVITY / a).sqrt()).unwrap();
             let mut x: Vec<f32> = sim.positions().iter().map(|p| p.x).collect();
             x.sort_by(f32::total_cmp);
             x[(0.99 * (x.len() - 1) as f32) as usize] / a as f32

@@ -1,6 +1,6 @@
 //! Stability at the extremes: the tank of `study::stability` over decades of every knob.
 
-use sph_core::study::stability::{
+use sph_study::stability::{
     CRITICAL_STIFFNESSES, Stepping, Trial, Verdict, adaptive_grid, critical_cfls, fixed_grid,
     run_trials,
 };

@@ -1,11 +1,11 @@
 //! One Pareto plot per accuracy metric: error against cost, every run a point coloured by
 //! solver, the frontier drawn through the runs no other beats.
 
-use super::report::points;
+use crate::pareto::frontier;
+use crate::report::points;
+use crate::{Metric, Outcome, Solver};
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
-use sph_core::study::pareto::frontier;
-use sph_core::study::{Metric, Outcome, Solver};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 

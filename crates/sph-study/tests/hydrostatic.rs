@@ -6,11 +6,12 @@ use sph_core::pressure::Dfsph;
 use sph_core::pressure::{Muller2003, PressureForce, PressureModel, Tait};
 use sph_core::timestep::tightest;
 use sph_core::{Scene, Simulation, Vec3};
+use sph_study::measure;
 
 const WIDTH: f32 = 0.2;
 const HEIGHT: f32 = 0.2;
 const SPACING: f32 = 0.01;
-const G: f32 = 9.81;
+const G: f32 = sph_core::constants::GRAVITY as f32;
 
 struct Settled {
     /// `−dp/dy` fitted in the interior over `ρ₀g`: 1 for a correct pressure gradient.
@@ -87,42 +88,20 @@ fn settle_scene(scene: Scene, seconds: f64) -> Settled {
     }
 }
 
-/// No particle centre closer than a quarter of the spacing to a wall of the tank (the projection
-/// keeps it at half a radius with boundary particles, a radius without).
+/// No particle centre closer than the projection's standoff to a wall of the open tank (half
+/// a radius with boundary particles, a radius without).
 fn in_tank(sim: &Simulation) -> bool {
-    let margin = sim.wall_standoff();
-    sim.positions().iter().all(|p| {
-        p.x >= margin
-            && p.z >= margin
-            && p.y >= margin
-            && p.x <= WIDTH - margin
-            && p.z <= WIDTH - margin
-    })
+    let tank = Vec3::new(WIDTH, f32::INFINITY, WIDTH);
+    measure::in_box(sim, Vec3::ZERO, tank, sim.wall_standoff())
 }
 
 /// The slope (Pa/m) and intercept at the floor (Pa) of `p(y)` fitted over the interior.
 fn fit_pressure(sim: &Simulation) -> (f64, f64) {
     let h = sim.resolution().support_radius;
     let top = sim.positions().iter().map(|p| p.y).fold(0.0f32, f32::max);
-    let samples: Vec<(f64, f64)> = sim
-        .positions()
-        .iter()
-        .zip(sim.pressures())
-        .filter(|(p, _)| {
-            p.x > h && p.x < WIDTH - h && p.z > h && p.z < WIDTH - h && p.y > h && p.y < top - h
-        })
-        .map(|(p, &pr)| (p.y as f64, pr as f64))
-        .collect();
-    let n = samples.len() as f64;
-    let (my, mp) = samples
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (y, p)| (a + y / n, b + p / n));
-    let slope = samples
-        .iter()
-        .map(|(y, p)| (y - my) * (p - mp))
-        .sum::<f64>()
-        / samples.iter().map(|(y, _)| (y - my).powi(2)).sum::<f64>();
-    (slope, mp - slope * my)
+    measure::pressure_fit(sim, |p| {
+        p.x > h && p.x < WIDTH - h && p.z > h && p.z < WIDTH - h && p.y > h && p.y < top - h
+    })
 }
 
 fn report(name: &str, s: &Settled) -> f32 {

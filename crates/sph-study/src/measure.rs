@@ -1,0 +1,96 @@
+//! Measuring a simulation: where the dam break's front and column stand, the hydrostatic
+//! pressure fitted over a tank's interior, whether the particles stay in a box, and the peak
+//! memory of a run. The study's benchmarks and the tests share them.
+
+use peak_alloc::PeakAlloc;
+use sph_core::{Simulation, Vec3};
+
+/// The surge front of a dam break, `z/a`: the farthest particle in x reached from the back
+/// wall without a gap of two spacings, plus half a spacing, over the column width `a` (m).
+pub fn front(sim: &Simulation, a: f32) -> f64 {
+    let d = sim.resolution().spacing;
+    let x = sim.positions().iter().map(|p| p.x).collect();
+    f64::from(connected_extent(x, 2.0 * d) + 0.5 * d) / f64::from(a)
+}
+
+/// The residual height at the back wall of a dam break, `η/(2a)`: the column within 1.5
+/// spacings of the wall walked up the same way, over twice the column width `a` (m).
+pub fn height(sim: &Simulation, a: f32) -> f64 {
+    let d = sim.resolution().spacing;
+    let y = sim
+        .positions()
+        .iter()
+        .filter(|p| p.x < 1.5 * d)
+        .map(|p| p.y)
+        .collect();
+    f64::from(connected_extent(y, 2.0 * d) + 0.5 * d) / f64::from(2.0 * a)
+}
+
+/// The largest value reached from the smallest without a step wider than `gap`; 0 for none.
+pub fn connected_extent(mut values: Vec<f32>, gap: f32) -> f32 {
+    values.sort_by(f32::total_cmp);
+    let Some((&first, rest)) = values.split_first() else {
+        return 0.0;
+    };
+    let mut last = first;
+    for &v in rest {
+        if v - last > gap {
+            break;
+        }
+        last = v;
+    }
+    last
+}
+
+/// Whether every particle centre lies in the box `min`–`max` (m) at least `margin` (m) inside
+/// each face; a face at infinity (an open top) is never crossed.
+pub fn in_box(sim: &Simulation, min: Vec3, max: Vec3, margin: f32) -> bool {
+    let (low, high) = (min + Vec3::splat(margin), max - Vec3::splat(margin));
+    sim.positions()
+        .iter()
+        .all(|p| p.cmpge(low).all() && p.cmple(high).all())
+}
+
+/// The pressure `p(y) = p₀ + s y` fitted by least squares over the particles `inside` selects
+/// (by position), as `(s, p₀)` in Pa/m and Pa; with fewer than two particles or no spread in
+/// height, the slope is 0 and `p₀` their mean.
+pub fn pressure_fit(sim: &Simulation, inside: impl Fn(Vec3) -> bool) -> (f64, f64) {
+    let (mut n, mut sy, mut sp, mut syy, mut syp) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (x, &p) in sim.positions().iter().zip(sim.pressures()) {
+        if inside(*x) {
+            let (y, p) = (f64::from(x.y), f64::from(p));
+            n += 1.0;
+            sy += y;
+            sp += p;
+            syy += y * y;
+            syp += y * p;
+        }
+    }
+    let denominator = n * syy - sy * sy;
+    if n < 2.0 || denominator <= 0.0 {
+        return (0.0, sp / f64::max(n, 1.0));
+    }
+    let slope = (n * syp - sy * sp) / denominator;
+    (slope, (sp - slope * sy) / n)
+}
+
+/// Runs `f` and returns its result with the most heap (bytes) `allocator` held during it above
+/// what it held before.
+pub fn peak_memory<T>(allocator: &PeakAlloc, f: impl FnOnce() -> T) -> (T, u64) {
+    allocator.reset_peak_usage();
+    let before = allocator.current_usage();
+    let result = f();
+    (result, allocator.peak_usage().saturating_sub(before) as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_walk_stops_at_the_first_wide_gap() {
+        assert_eq!(connected_extent(vec![0.3, 0.0, 0.1, 0.2, 0.9], 0.15), 0.3);
+        assert_eq!(connected_extent(vec![0.5], 0.1), 0.5);
+        assert_eq!(connected_extent(Vec::new(), 0.1), 0.0);
+    }
+}
