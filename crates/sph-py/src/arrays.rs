@@ -2,7 +2,7 @@
 //! shape and layout, then copied. Outputs are fresh arrays (one copy), never views of memory the
 //! simulation may reallocate.
 
-use crate::errors::raise;
+use crate::errors::exceptions;
 use glam::Vec3;
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
@@ -20,16 +20,11 @@ pub(crate) fn vec3s(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec3>> {
 
 /// One vector from any sequence of three numbers.
 pub(crate) fn vec3(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec3> {
-    let py = obj.py();
     let [x, y, z]: [f64; 3] = obj.extract().map_err(|_| {
-        raise(
-            py,
-            "ArrayTypeError",
-            format!(
-                "{name} must be three numbers (x, y, z), got {}",
-                describe(obj)
-            ),
-        )
+        exceptions::ArrayTypeError::new_err(format!(
+            "{name} must be three numbers (x, y, z), got {}",
+            describe(obj)
+        ))
     })?;
     Ok(Vec3::new(x as f32, y as f32, z as f32))
 }
@@ -47,19 +42,15 @@ fn float_array(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
     let dtype = array.dtype();
     let (kind, size) = (dtype.kind(), dtype.itemsize());
     if kind != b'f' || !(size == 4 || size == 8) {
-        return Err(raise(
-            py,
-            "ArrayTypeError",
-            format!("{name} must hold float32 or float64 values, got dtype {dtype}"),
-        ));
+        return Err(exceptions::ArrayTypeError::new_err(format!(
+            "{name} must hold float32 or float64 values, got dtype {dtype}"
+        )));
     }
     let shape = array.shape().to_vec();
     if shape.len() != 2 || shape[1] != 3 {
-        return Err(raise(
-            py,
-            "ArgumentError",
-            format!("{name} must have shape (N, 3), got {shape:?}"),
-        ));
+        return Err(exceptions::ArgumentError::new_err(format!(
+            "{name} must have shape (N, 3), got {shape:?}"
+        )));
     }
     // Native-endian, aligned, C-ordered float32: the array itself when it already is, else one
     // converted copy (float64, byte-swapped, misaligned, Fortran-ordered or strided input).
@@ -80,21 +71,15 @@ fn as_ndarray<'py>(
     let py = obj.py();
     let numpy = py.import("numpy")?;
     if obj.is_instance(&numpy.getattr("ma")?.getattr("MaskedArray")?)? {
-        return Err(raise(
-            py,
-            "ArrayTypeError",
-            format!("{name} is a masked array: pass {name}.filled(...) or a plain array"),
-        ));
+        return Err(exceptions::ArrayTypeError::new_err(format!(
+            "{name} is a masked array: pass {name}.filled(...) or a plain array"
+        )));
     }
     if let Ok(array) = obj.cast::<PyUntypedArray>() {
         return Ok(array.clone());
     }
     let converted = numpy.call_method1("asarray", (obj, dtype)).map_err(|e| {
-        raise(
-            py,
-            "ArrayTypeError",
-            format!("{name} cannot be read as an array ({e})"),
-        )
+        exceptions::ArrayTypeError::new_err(format!("{name} cannot be read as an array ({e})"))
     })?;
     Ok(converted.cast_into::<PyUntypedArray>()?)
 }
@@ -114,22 +99,18 @@ pub(crate) fn rgba_image(obj: &Bound<'_, PyAny>) -> PyResult<(u32, u32, Vec<u8>)
     let array = as_ndarray("image", obj, None)?;
     let dtype = array.dtype();
     if dtype.kind() != b'u' || dtype.itemsize() != 1 {
-        return Err(raise(
-            py,
-            "ArrayTypeError",
-            format!("image must hold uint8 values, got dtype {dtype}"),
-        ));
+        return Err(exceptions::ArrayTypeError::new_err(format!(
+            "image must hold uint8 values, got dtype {dtype}"
+        )));
     }
     let shape = array.shape().to_vec();
     let [h, w, 4] = shape[..] else {
-        return Err(raise(
-            py,
-            "ArgumentError",
-            format!("image must have shape (H, W, 4), got {shape:?}"),
-        ));
+        return Err(exceptions::ArgumentError::new_err(format!(
+            "image must have shape (H, W, 4), got {shape:?}"
+        )));
     };
     let (Ok(w), Ok(h)) = (u32::try_from(w), u32::try_from(h)) else {
-        return Err(raise(py, "ArgumentError", "image is too large"));
+        return Err(exceptions::ArgumentError::new_err("image is too large"));
     };
     let native = py
         .import("numpy")?

@@ -1,76 +1,80 @@
 //! Rust errors as the Python exceptions of `sphfluid.errors`.
 
 use pyo3::prelude::*;
-use pyo3::types::PyType;
+use pyo3::type_object::PyTypeInfo;
 use sph_core::SphError;
 use sph_render::RenderError;
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
-/// Raises `sphfluid.errors.<class>` with `message`.
-pub(crate) fn raise(py: Python<'_>, class: &str, message: impl Into<String>) -> PyErr {
-    let class = py
-        .import("sphfluid.errors")
-        .and_then(|m| m.getattr(class))
-        .and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from));
-    match class {
-        Ok(class) => PyErr::from_type(class, message.into()),
-        Err(e) => e,
-    }
+/// The exception classes of `sphfluid.errors` (Python classes, so that each can derive from
+/// `ValueError`, `TypeError`, `RuntimeError` or `OSError` too), as pyo3 types.
+pub(crate) mod exceptions {
+    pyo3::import_exception!(sphfluid.errors, SphError);
+    pyo3::import_exception!(sphfluid.errors, ConfigError);
+    pyo3::import_exception!(sphfluid.errors, ArgumentError);
+    pyo3::import_exception!(sphfluid.errors, ArrayTypeError);
+    pyo3::import_exception!(sphfluid.errors, TimeStepError);
+    pyo3::import_exception!(sphfluid.errors, SimulationError);
+    pyo3::import_exception!(sphfluid.errors, NoAdapterError);
+    pyo3::import_exception!(sphfluid.errors, RenderError);
+    pyo3::import_exception!(sphfluid.errors, FileError);
 }
 
-/// The exception class for each kind of failure.
-fn sph_class(e: &SphError) -> &'static str {
+/// The exception for each kind of library failure, with its message.
+fn sph_exception(e: SphError) -> PyErr {
+    use exceptions as x;
+    let message = e.to_string();
     match e {
         SphError::InvalidScene(_) | SphError::InvalidCheckpoint(_) | SphError::Parse { .. } => {
-            "ConfigError"
+            x::ConfigError::new_err(message)
         }
-        SphError::Io { .. } => "FileError",
-        SphError::UnstableTimeStep { .. } => "TimeStepError",
+        SphError::Io { .. } => x::FileError::new_err(message),
+        SphError::UnstableTimeStep { .. } => x::TimeStepError::new_err(message),
         SphError::NonFinite { .. }
         | SphError::StepTooShort { .. }
-        | SphError::TooManySubsteps { .. } => "SimulationError",
-        SphError::InvalidArgument { .. } => "ArgumentError",
-        _ => "SphError",
+        | SphError::TooManySubsteps { .. } => x::SimulationError::new_err(message),
+        SphError::InvalidArgument { .. } => x::ArgumentError::new_err(message),
+        _ => x::SphError::new_err(message),
     }
 }
 
-fn render_class(e: &RenderError) -> &'static str {
+fn render_exception(e: RenderError) -> PyErr {
+    use exceptions as x;
+    let message = e.to_string();
     match e {
-        RenderError::NoAdapter { .. } => "NoAdapterError",
-        RenderError::InvalidArgument(_) => "ArgumentError",
-        RenderError::Io { .. } => "FileError",
-        RenderError::Device(_) | RenderError::Codec { .. } => "RenderError",
+        RenderError::NoAdapter { .. } => x::NoAdapterError::new_err(message),
+        RenderError::InvalidArgument(_) => x::ArgumentError::new_err(message),
+        RenderError::Io { .. } => x::FileError::new_err(message),
+        RenderError::Device(_) | RenderError::Codec { .. } => x::RenderError::new_err(message),
     }
 }
 
 /// Turns a library result into a Python one.
 pub(crate) trait OrRaise<T> {
-    fn or_raise(self, py: Python<'_>) -> PyResult<T>;
+    fn or_raise(self) -> PyResult<T>;
 }
 
 impl<T> OrRaise<T> for Result<T, SphError> {
-    fn or_raise(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| raise(py, sph_class(&e), e.to_string()))
+    fn or_raise(self) -> PyResult<T> {
+        self.map_err(sph_exception)
     }
 }
 
 impl<T> OrRaise<T> for Result<T, RenderError> {
-    fn or_raise(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| raise(py, render_class(&e), e.to_string()))
+    fn or_raise(self) -> PyResult<T> {
+        self.map_err(render_exception)
     }
 }
 
-/// Takes `mutex` without waiting: another thread holding it raises `class` with `message`.
+/// Takes `mutex` without waiting: another thread holding it raises `E` with `message`.
 /// A poisoned lock is taken anyway (every call leaves the state valid, even one that panicked).
-pub(crate) fn try_lock<'a, T>(
-    py: Python<'_>,
+pub(crate) fn try_lock<'a, E: PyTypeInfo, T>(
     mutex: &'a Mutex<T>,
-    class: &str,
     message: &str,
 ) -> PyResult<MutexGuard<'a, T>> {
     match mutex.try_lock() {
         Ok(guard) => Ok(guard),
         Err(TryLockError::Poisoned(poisoned)) => Ok(poisoned.into_inner()),
-        Err(TryLockError::WouldBlock) => Err(raise(py, class, message)),
+        Err(TryLockError::WouldBlock) => Err(PyErr::new::<E, _>(message.to_string())),
     }
 }

@@ -1,7 +1,7 @@
 //! `sphfluid.Renderer`, `surface` and `save_png`: sph-render from Python.
 
 use crate::arrays::{rgba_image, vec3, vec3_array, vec3s};
-use crate::errors::{OrRaise, raise, try_lock};
+use crate::errors::{OrRaise, exceptions, try_lock};
 use crate::simulation::PySimulation;
 use glam::Vec3;
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
@@ -33,21 +33,20 @@ struct RendererState {
 /// The fields a camera mapping may have.
 const CAMERA_FIELDS: [&str; 6] = ["eye", "target", "up", "fov_y", "near", "far"];
 
-fn argument_error(py: Python<'_>, message: String) -> PyErr {
-    raise(py, "ArgumentError", message)
+fn argument_error(message: String) -> PyErr {
+    exceptions::ArgumentError::new_err(message)
 }
 
-fn parse_colour_map(py: Python<'_>, name: &str) -> PyResult<ColourMap> {
+fn parse_colour_map(name: &str) -> PyResult<ColourMap> {
     Ok(match name {
         "viridis" => ColourMap::Viridis,
         "inferno" => ColourMap::Inferno,
         "cividis" => ColourMap::Cividis,
         "turbo" => ColourMap::Turbo,
         other => {
-            return Err(argument_error(
-                py,
-                format!("colour_map {other:?}: use viridis, inferno, cividis or turbo"),
-            ));
+            return Err(argument_error(format!(
+                "colour_map {other:?}: use viridis, inferno, cividis or turbo"
+            )));
         }
     })
 }
@@ -59,20 +58,18 @@ fn repr(obj: &Bound<'_, PyAny>) -> String {
 /// The camera a mapping describes (eye and target in m, optional up, fov_y in rad, near and
 /// far in m), or one framing the scene's colliders (or particles) from above and in front.
 fn camera(
-    py: Python<'_>,
     spec: Option<&Bound<'_, PyAny>>,
     scene: (&[Collider], &[Vec3]),
     aspect: f32,
 ) -> PyResult<Camera> {
     let Some(spec) = spec else {
-        return scene_camera(scene.0, scene.1, aspect).or_raise(py);
+        return scene_camera(scene.0, scene.1, aspect).or_raise();
     };
     if !spec.hasattr("keys")? {
         let kind = spec.get_type().name()?;
-        return Err(argument_error(
-            py,
-            format!("camera must be a mapping with eye and target, got {kind}"),
-        ));
+        return Err(argument_error(format!(
+            "camera must be a mapping with eye and target, got {kind}"
+        )));
     }
     for key in spec.call_method0("keys")?.try_iter()? {
         let key = key?;
@@ -80,13 +77,10 @@ fn camera(
             .extract::<String>()
             .is_ok_and(|k| CAMERA_FIELDS.contains(&k.as_str()));
         if !known {
-            return Err(argument_error(
-                py,
-                format!(
-                    "camera has no field {}: use eye, target, up, fov_y, near, far",
-                    repr(&key)
-                ),
-            ));
+            return Err(argument_error(format!(
+                "camera has no field {}: use eye, target, up, fov_y, near, far",
+                repr(&key)
+            )));
         }
     }
     let get = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
@@ -97,7 +91,7 @@ fn camera(
         }
     };
     let point = |key: &str| -> PyResult<Vec3> {
-        let value = get(key)?.ok_or_else(|| argument_error(py, format!("camera needs {key:?}")))?;
+        let value = get(key)?.ok_or_else(|| argument_error(format!("camera needs {key:?}")))?;
         vec3(&format!("camera[{key:?}]"), &value)
     };
     let mut cam = Camera::look_at(point("eye")?, point("target")?);
@@ -111,18 +105,18 @@ fn camera(
     ] {
         if let Some(v) = get(key)? {
             *field = v.extract().map_err(|_| {
-                argument_error(
-                    py,
-                    format!("camera[{key:?}] must be a number, got {}", repr(&v)),
-                )
+                argument_error(format!(
+                    "camera[{key:?}] must be a number, got {}",
+                    repr(&v)
+                ))
             })?;
         }
     }
-    cam.validate().or_raise(py)?;
+    cam.validate().or_raise()?;
     Ok(cam)
 }
 
-fn range_of(py: Python<'_>, range: Option<&Bound<'_, PyAny>>) -> PyResult<ValueRange> {
+fn range_of(range: Option<&Bound<'_, PyAny>>) -> PyResult<ValueRange> {
     let Some(range) = range else {
         return Ok(ValueRange::Data);
     };
@@ -130,46 +124,39 @@ fn range_of(py: Python<'_>, range: Option<&Bound<'_, PyAny>>) -> PyResult<ValueR
         Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo < hi => {
             Ok(ValueRange::Fixed(lo as f32, hi as f32))
         }
-        _ => Err(argument_error(
-            py,
-            format!(
-                "value_range must be two finite numbers (lo, hi) with lo < hi, got {}",
-                repr(range)
-            ),
-        )),
+        _ => Err(argument_error(format!(
+            "value_range must be two finite numbers (lo, hi) with lo < hi, got {}",
+            repr(range)
+        ))),
     }
 }
 
 /// Fails naming the arguments given that do not apply.
-fn not_for(py: Python<'_>, what: &str, given: &[(&str, bool)]) -> PyResult<()> {
+fn not_for(what: &str, given: &[(&str, bool)]) -> PyResult<()> {
     let names: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
     if names.is_empty() {
         return Ok(());
     }
-    Err(argument_error(
-        py,
-        format!("{} only apply {what}", names.join(", ")),
-    ))
+    Err(argument_error(format!(
+        "{} only apply {what}",
+        names.join(", ")
+    )))
 }
 
 impl PyRenderer {
-    fn lock(&self, py: Python<'_>) -> PyResult<MutexGuard<'_, RendererState>> {
+    fn lock(&self) -> PyResult<MutexGuard<'_, RendererState>> {
         let busy = "the renderer is drawing in another thread; give each thread its own Renderer";
-        try_lock(py, &self.state, "RenderError", busy)
+        try_lock::<exceptions::RenderError, _>(&self.state, busy)
     }
 }
 
 impl RendererState {
     /// The scene's collider meshes, uploaded again only when the colliders change.
-    fn collider_meshes(
-        &mut self,
-        py: Python<'_>,
-        colliders: &[Collider],
-    ) -> PyResult<&ColliderMeshes> {
+    fn collider_meshes(&mut self, colliders: &[Collider]) -> PyResult<&ColliderMeshes> {
         let cached = match self.colliders.take() {
             Some((c, meshes)) if c == colliders => (c, meshes),
             _ => {
-                let meshes = ColliderMeshes::new(&mut self.renderer, colliders).or_raise(py)?;
+                let meshes = ColliderMeshes::new(&mut self.renderer, colliders).or_raise()?;
                 (colliders.to_vec(), meshes)
             }
         };
@@ -189,7 +176,6 @@ struct Look<'a> {
 
 #[allow(clippy::too_many_arguments)]
 fn look<'a>(
-    py: Python<'_>,
     spacing: f32,
     mode: &'a str,
     colour_by: Option<&'a str>,
@@ -200,19 +186,18 @@ fn look<'a>(
     iso_level: Option<f32>,
 ) -> PyResult<Look<'a>> {
     if !matches!(colour_by, None | Some("speed" | "density" | "pressure")) {
-        return Err(argument_error(
-            py,
-            format!("colour_by {colour_by:?}: use None, \"speed\", \"density\" or \"pressure\""),
-        ));
+        return Err(argument_error(format!(
+            "colour_by {colour_by:?}: use None, \"speed\", \"density\" or \"pressure\""
+        )));
     }
-    let range = range_of(py, value_range)?;
-    let map = parse_colour_map(py, colour_map.unwrap_or("viridis"))?;
+    let range = range_of(value_range)?;
+    let map = parse_colour_map(colour_map.unwrap_or("viridis"))?;
     if colour_by.is_none() {
         let given = [
             ("value_range", value_range.is_some()),
             ("colour_map", colour_map.is_some()),
         ];
-        not_for(py, "with colour_by", &given)?;
+        not_for("with colour_by", &given)?;
     }
     let settings = match mode {
         "splats" => {
@@ -220,7 +205,7 @@ fn look<'a>(
                 ("cell_size", cell_size.is_some()),
                 ("iso_level", iso_level.is_some()),
             ];
-            not_for(py, "to mode=\"surface\"", &given)?;
+            not_for("to mode=\"surface\"", &given)?;
             None
         }
         "surface" => {
@@ -228,18 +213,17 @@ fn look<'a>(
                 ("radius", radius.is_some()),
                 ("colour_by", colour_by.is_some()),
             ];
-            not_for(py, "to mode=\"splats\"", &given)?;
+            not_for("to mode=\"splats\"", &given)?;
             let mut s = SurfaceSettings::new(spacing);
             s.cell_size = cell_size.unwrap_or(s.cell_size);
             s.iso_level = iso_level.unwrap_or(s.iso_level);
-            s.validate().or_raise(py)?;
+            s.validate().or_raise()?;
             Some(s)
         }
         other => {
-            return Err(argument_error(
-                py,
-                format!("mode {other:?}: use \"splats\" or \"surface\""),
-            ));
+            return Err(argument_error(format!(
+                "mode {other:?}: use \"splats\" or \"surface\""
+            )));
         }
     };
     Ok(Look {
@@ -260,13 +244,12 @@ impl PyRenderer {
     fn new(py: Python<'_>, width: i64, height: i64) -> PyResult<Self> {
         let side = |v: i64| u32::try_from(v).ok().filter(|&v| v > 0);
         let (Some(w), Some(h)) = (side(width), side(height)) else {
-            return Err(argument_error(
-                py,
-                format!("renderer: image size {width}x{height}: each side must be ≥ 1 pixel"),
-            ));
+            return Err(argument_error(format!(
+                "renderer: image size {width}x{height}: each side must be ≥ 1 pixel"
+            )));
         };
-        let gpu = py.detach(Gpu::new).or_raise(py)?;
-        let renderer = Renderer::new(&gpu, w, h).or_raise(py)?;
+        let gpu = py.detach(Gpu::new).or_raise()?;
+        let renderer = Renderer::new(&gpu, w, h).or_raise()?;
         let state = RendererState {
             renderer,
             colliders: None,
@@ -278,14 +261,14 @@ impl PyRenderer {
 
     /// The adapter that draws: name, backend, type, driver.
     #[getter]
-    fn adapter(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(self.lock(py)?.renderer.gpu().describe())
+    fn adapter(&self) -> PyResult<String> {
+        Ok(self.lock()?.renderer.gpu().describe())
     }
 
     /// Image (width, height) in pixels.
     #[getter]
-    fn size(&self, py: Python<'_>) -> PyResult<(u32, u32)> {
-        Ok(self.lock(py)?.renderer.size())
+    fn size(&self) -> PyResult<(u32, u32)> {
+        Ok(self.lock()?.renderer.size())
     }
 
     /// Draws `simulation` and returns the image as a new `(H, W, 4)` uint8 RGBA array.
@@ -314,10 +297,9 @@ impl PyRenderer {
         cell_size: Option<f32>,
         iso_level: Option<f32>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let sim = simulation.get().lock(py)?;
+        let sim = simulation.get().lock()?;
         let spacing = sim.resolution().spacing;
         let look = look(
-            py,
             spacing,
             mode,
             colour_by,
@@ -327,15 +309,15 @@ impl PyRenderer {
             cell_size,
             iso_level,
         )?;
-        let mut state = self.lock(py)?;
+        let mut state = self.lock()?;
         let colliders = &sim.scene().colliders;
         let (w, h) = state.renderer.size();
         let scene = (colliders.as_slice(), sim.positions());
-        let mut frame = Frame::new(self::camera(py, camera, scene, w as f32 / h as f32)?);
+        let mut frame = Frame::new(self::camera(camera, scene, w as f32 / h as f32)?);
         frame.objects = state
-            .collider_meshes(py, colliders)?
+            .collider_meshes(colliders)?
             .objects_of(&sim)
-            .or_raise(py)?;
+            .or_raise()?;
         let values: Option<Vec<f32>> = match look.colour_by {
             Some("speed") => Some(sim.velocities().iter().map(|v| v.length()).collect()),
             Some("density") => Some(sim.densities().to_vec()),
@@ -354,7 +336,7 @@ impl PyRenderer {
         if let Some(settings) = &look.settings {
             surface = py
                 .detach(|| reconstruct(sim.positions(), settings))
-                .or_raise(py)?;
+                .or_raise()?;
             frame.surface = Some(&surface);
         } else {
             debug_assert_eq!(look.mode, "splats");
@@ -365,13 +347,13 @@ impl PyRenderer {
             });
         }
         let renderer = &mut state.renderer;
-        let image = py.detach(|| renderer.render(&frame)).or_raise(py)?;
+        let image = py.detach(|| renderer.render(&frame)).or_raise()?;
         let (w, h) = (image.width as usize, image.height as usize);
         PyArray1::from_vec(py, image.rgba).reshape([h, w, 4])
     }
 
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let state = self.lock(py)?;
+    fn __repr__(&self) -> PyResult<String> {
+        let state = self.lock()?;
         let (w, h) = state.renderer.size();
         Ok(format!(
             "Renderer({w}x{h} on {})",
@@ -400,14 +382,13 @@ pub(crate) fn surface<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     let (positions, default_spacing) = match particles.cast::<PySimulation>() {
         Ok(sim) => {
-            let sim = sim.get().lock(py)?;
+            let sim = sim.get().lock()?;
             (sim.positions().to_vec(), Some(sim.resolution().spacing))
         }
         Err(_) => (vec3s("particles", particles)?, None),
     };
     let Some(spacing) = spacing.or(default_spacing) else {
         return Err(argument_error(
-            py,
             "surface: give spacing (metres) with an array of positions".into(),
         ));
     };
@@ -417,7 +398,7 @@ pub(crate) fn surface<'py>(
     settings.kernel_radius = kernel_radius.unwrap_or(settings.kernel_radius);
     let mesh = py
         .detach(|| reconstruct(&positions, &settings))
-        .or_raise(py)?;
+        .or_raise()?;
     let vertices = vec3_array(py, mesh.positions())?;
     let flat: &[u32] = bytemuck::cast_slice(mesh.indices());
     let faces = PyArray1::from_slice(py, flat).reshape([mesh.indices().len(), 3])?;
@@ -431,8 +412,8 @@ pub(crate) fn surface<'py>(
 
 /// Writes an `(H, W, 4)` uint8 RGBA image as a PNG file.
 #[pyfunction]
-pub(crate) fn save_png(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf) -> PyResult<()> {
+pub(crate) fn save_png(image: &Bound<'_, PyAny>, path: PathBuf) -> PyResult<()> {
     let (w, h, rgba) = rgba_image(image)?;
-    let image = Image::new(w, h, rgba).or_raise(py)?;
-    image.save_png(&path).or_raise(py)
+    let image = Image::new(w, h, rgba).or_raise()?;
+    image.save_png(&path).or_raise()
 }

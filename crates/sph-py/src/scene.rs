@@ -1,6 +1,6 @@
 //! `sphfluid.Scene`: the Rust scene, from a dict, a file, text or a preset.
 
-use crate::errors::{OrRaise, raise};
+use crate::errors::{OrRaise, exceptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
 use sph_core::{Scene, presets};
@@ -16,8 +16,8 @@ pub(crate) struct PyScene {
     pub(crate) scene: Scene,
 }
 
-fn validated(py: Python<'_>, scene: Scene) -> PyResult<PyScene> {
-    scene.validate().or_raise(py)?;
+fn validated(scene: Scene) -> PyResult<PyScene> {
+    scene.validate().or_raise()?;
     Ok(PyScene { scene })
 }
 
@@ -38,7 +38,7 @@ impl PyScene {
     fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         match fields {
             Some(f) => Self::from_dict(&py.get_type::<PyScene>(), py, f.as_any()),
-            None => validated(py, Scene::default()),
+            None => validated(Scene::default()),
         }
     }
 
@@ -50,25 +50,25 @@ impl PyScene {
         fields: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
         let text = dict_json(py, fields)?;
-        validated(py, Scene::from_json_str(&text).or_raise(py)?)
+        validated(Scene::from_json_str(&text).or_raise()?)
     }
 
     /// A scene file: `.json` as JSON, anything else as TOML.
     #[classmethod]
-    fn from_file(_cls: &Bound<'_, PyType>, py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        validated(py, Scene::from_path(&path).or_raise(py)?)
+    fn from_file(_cls: &Bound<'_, PyType>, path: PathBuf) -> PyResult<Self> {
+        validated(Scene::from_path(&path).or_raise()?)
     }
 
     /// A scene from TOML text.
     #[classmethod]
-    fn from_toml(_cls: &Bound<'_, PyType>, py: Python<'_>, text: &str) -> PyResult<Self> {
-        validated(py, Scene::from_toml_str(text).or_raise(py)?)
+    fn from_toml(_cls: &Bound<'_, PyType>, text: &str) -> PyResult<Self> {
+        validated(Scene::from_toml_str(text).or_raise()?)
     }
 
     /// A scene from JSON text.
     #[classmethod]
-    fn from_json(_cls: &Bound<'_, PyType>, py: Python<'_>, text: &str) -> PyResult<Self> {
-        validated(py, Scene::from_json_str(text).or_raise(py)?)
+    fn from_json(_cls: &Bound<'_, PyType>, text: &str) -> PyResult<Self> {
+        validated(Scene::from_json_str(text).or_raise()?)
     }
 
     /// SPlisHSPlasH's dam break: a 0.4 m cube of about `particles` particles (a whole cube
@@ -76,34 +76,27 @@ impl PyScene {
     /// with viscosity.
     #[classmethod]
     #[pyo3(signature = (particles = 10_000))]
-    fn dam_break(_cls: &Bound<'_, PyType>, py: Python<'_>, particles: i64) -> PyResult<Self> {
+    fn dam_break(_cls: &Bound<'_, PyType>, particles: i64) -> PyResult<Self> {
         let Some(n) = usize::try_from(particles).ok().filter(|&n| n >= 1) else {
-            return Err(raise(
-                py,
-                "ArgumentError",
-                format!("particles must be at least 1, got {particles}"),
-            ));
+            return Err(exceptions::ArgumentError::new_err(format!(
+                "particles must be at least 1, got {particles}"
+            )));
         };
-        validated(py, presets::dam_break(n))
+        validated(presets::dam_break(n))
     }
 
     /// The column of Martin & Moyce (1952): width 0.05715 m, twice as high, `depth` metres deep,
     /// particles `spacing` metres apart.
     #[classmethod]
     #[pyo3(signature = (spacing = 0.004, depth = 0.04))]
-    fn martin_moyce(
-        _cls: &Bound<'_, PyType>,
-        py: Python<'_>,
-        spacing: f32,
-        depth: f32,
-    ) -> PyResult<Self> {
-        validated(py, presets::martin_moyce(spacing, depth))
+    fn martin_moyce(_cls: &Bound<'_, PyType>, spacing: f32, depth: f32) -> PyResult<Self> {
+        validated(presets::martin_moyce(spacing, depth))
     }
 
     /// The paper's water (Müller et al. 2003, table 1) in a small tank.
     #[classmethod]
-    fn muller2003_water(_cls: &Bound<'_, PyType>, py: Python<'_>) -> PyResult<Self> {
-        validated(py, presets::muller2003_water())
+    fn muller2003_water(_cls: &Bound<'_, PyType>) -> PyResult<Self> {
+        validated(presets::muller2003_water())
     }
 
     /// The scene as a dict (the inverse of `from_dict`).

@@ -1,7 +1,7 @@
 //! `sphfluid.Simulation`: stepping without the GIL, arrays in and out.
 
 use crate::arrays::{vec3, vec3_array, vec3s};
-use crate::errors::{OrRaise, raise, try_lock};
+use crate::errors::{OrRaise, exceptions, try_lock};
 use crate::scene::{PyScene, dict_json};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -87,42 +87,36 @@ fn scene_of(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
     }
     if scene.cast::<PyString>().is_ok() || scene.hasattr("__fspath__")? {
         let path: PathBuf = scene.extract()?;
-        return Scene::from_path(&path).or_raise(py);
+        return Scene::from_path(&path).or_raise();
     }
     if scene.hasattr("keys")? {
-        return Scene::from_json_str(&dict_json(py, scene)?).or_raise(py);
+        return Scene::from_json_str(&dict_json(py, scene)?).or_raise();
     }
-    Err(raise(
-        py,
-        "ArrayTypeError",
-        format!(
-            "a simulation needs a Scene, a mapping of scene fields or a scene file path, got {}",
-            scene.get_type().name()?
-        ),
-    ))
+    Err(exceptions::ArrayTypeError::new_err(format!(
+        "a simulation needs a Scene, a mapping of scene fields or a scene file path, got {}",
+        scene.get_type().name()?
+    )))
 }
 
 /// A collider index from any Python integer; negative ones count from the end.
-fn collider_index(py: Python<'_>, sim: &Simulation, index: i64) -> PyResult<usize> {
+fn collider_index(sim: &Simulation, index: i64) -> PyResult<usize> {
     let count = sim.collider_count() as i64;
     let i = if index < 0 { index + count } else { index };
     if (0..count).contains(&i) {
         Ok(i as usize)
     } else {
-        Err(raise(
-            py,
-            "ArgumentError",
-            format!("collider index {index} is out of range: the scene has {count} colliders"),
-        ))
+        Err(exceptions::ArgumentError::new_err(format!(
+            "collider index {index} is out of range: the scene has {count} colliders"
+        )))
     }
 }
 
 impl PySimulation {
     /// The simulation, or `SimulationError` if another thread holds it.
-    pub(crate) fn lock(&self, py: Python<'_>) -> PyResult<Held<'_>> {
+    pub(crate) fn lock(&self) -> PyResult<Held<'_>> {
         let busy = "the simulation is busy in another thread (stepping or drawing it); call \
                     again when that call has returned";
-        let sim = try_lock(py, &self.sim, "SimulationError", busy)?;
+        let sim = try_lock::<exceptions::SimulationError, _>(&self.sim, busy)?;
         Ok(Held {
             sim,
             summary: &self.summary,
@@ -139,7 +133,7 @@ impl PySimulation {
         py: Python<'_>,
         f: impl FnOnce(&mut Simulation) -> T + Send,
     ) -> PyResult<T> {
-        let mut guard = self.lock(py)?;
+        let mut guard = self.lock()?;
         let sim: &mut Simulation = &mut guard;
         Ok(py.detach(|| f(sim)))
     }
@@ -160,7 +154,7 @@ impl PySimulation {
         if let Some(e) = interrupted {
             return Err(e);
         }
-        result.or_raise(py)
+        result.or_raise()
     }
 }
 
@@ -171,7 +165,7 @@ impl PySimulation {
     #[new]
     fn new(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Self> {
         let scene = scene_of(py, scene)?;
-        let sim = py.detach(|| Simulation::new(scene)).or_raise(py)?;
+        let sim = py.detach(|| Simulation::new(scene)).or_raise()?;
         Ok(Self {
             summary: Mutex::new(Summary::of(&sim)),
             sim: Mutex::new(sim),
@@ -182,20 +176,18 @@ impl PySimulation {
     /// The GIL is released while it runs.
     fn step(&self, py: Python<'_>, dt: f32) -> PyResult<()> {
         self.detached(py, |sim| sim.step(dt).map(|_| ()))?
-            .or_raise(py)
+            .or_raise()
     }
 
     /// Advances by `duration` seconds in adaptive substeps. The GIL is released; Ctrl-C stops
     /// it between substeps (raising `KeyboardInterrupt`, the simulation at the last substep).
     fn advance(&self, py: Python<'_>, duration: f64) -> PyResult<()> {
         if !(duration.is_finite() && duration >= 0.0) {
-            return Err(raise(
-                py,
-                "ArgumentError",
-                format!("duration must be a finite number ≥ 0 s, got {duration}"),
-            ));
+            return Err(exceptions::ArgumentError::new_err(format!(
+                "duration must be a finite number ≥ 0 s, got {duration}"
+            )));
         }
-        let target = self.lock(py)?.time() + duration;
+        let target = self.lock()?.time() + duration;
         self.advance_interruptibly(py, target)
     }
 
@@ -217,71 +209,71 @@ impl PySimulation {
 
     /// A copy of the scene being simulated.
     #[getter]
-    fn scene(&self, py: Python<'_>) -> PyResult<PyScene> {
+    fn scene(&self) -> PyResult<PyScene> {
         Ok(PyScene {
-            scene: self.lock(py)?.scene().clone(),
+            scene: self.lock()?.scene().clone(),
         })
     }
 
     /// The particle spacing in metres the scene resolves to.
     #[getter]
-    fn spacing(&self, py: Python<'_>) -> PyResult<f32> {
-        Ok(self.lock(py)?.resolution().spacing)
+    fn spacing(&self) -> PyResult<f32> {
+        Ok(self.lock()?.resolution().spacing)
     }
 
     /// Particle positions in metres: a new `(N, 3)` float32 array.
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        vec3_array(py, self.lock(py)?.positions())
+        vec3_array(py, self.lock()?.positions())
     }
 
     /// Particle velocities in m/s: a new `(N, 3)` float32 array.
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        vec3_array(py, self.lock(py)?.velocities())
+        vec3_array(py, self.lock()?.velocities())
     }
 
     /// Particle densities in kg/m³: a new `(N,)` float32 array.
     #[getter]
     fn densities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        Ok(PyArray1::from_slice(py, self.lock(py)?.densities()))
+        Ok(PyArray1::from_slice(py, self.lock()?.densities()))
     }
 
     /// Particle pressures in Pa: a new `(N,)` float32 array.
     #[getter]
     fn pressures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        Ok(PyArray1::from_slice(py, self.lock(py)?.pressures()))
+        Ok(PyArray1::from_slice(py, self.lock()?.pressures()))
     }
 
     /// The force in N the fluid exerted on each collider in the last step through its boundary
     /// particles (zero with `boundary = "collide"`): a new `(C, 3)` float32 array.
     #[getter]
     fn collider_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        vec3_array(py, self.lock(py)?.collider_forces())
+        vec3_array(py, self.lock()?.collider_forces())
     }
 
     /// The number of boundary particles sampled on the colliders (0 with `collide`).
     #[getter]
-    fn boundary_particle_count(&self, py: Python<'_>) -> PyResult<usize> {
-        Ok(self.lock(py)?.boundary_particle_count())
+    fn boundary_particle_count(&self) -> PyResult<usize> {
+        Ok(self.lock()?.boundary_particle_count())
     }
 
     /// Stable particle ids (storage is re-sorted every step): a new `(N,)` uint32 array.
     #[getter]
     fn ids<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u32>>> {
-        Ok(PyArray1::from_slice(py, self.lock(py)?.ids()))
+        Ok(PyArray1::from_slice(py, self.lock()?.ids()))
     }
 
     /// Replaces every position (an `(N, 3)` array-like of float32/float64, metres, finite).
-    fn set_positions(&self, py: Python<'_>, positions: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_positions(&self, positions: &Bound<'_, PyAny>) -> PyResult<()> {
         let p = vec3s("positions", positions)?;
-        self.lock(py)?.set_positions(&p).or_raise(py)
+        self.lock()?.set_positions(&p).or_raise()
     }
 
     /// Replaces every velocity (an `(N, 3)` array-like, m/s, finite).
-    fn set_velocities(&self, py: Python<'_>, velocities: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_velocities(&self, velocities: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = vec3s("velocities", velocities)?;
-        self.lock(py)?.set_velocities(&v).or_raise(py)
+        self.lock()?.set_velocities(&v).or_raise()
     }
 
     /// Adds particles at `positions` (`(M, 3)`, metres) with `velocities` (`(M, 3)`, m/s; at
@@ -289,7 +281,6 @@ impl PySimulation {
     #[pyo3(signature = (positions, velocities = None))]
     fn add_particles(
         &self,
-        py: Python<'_>,
         positions: &Bound<'_, PyAny>,
         velocities: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(u32, u32)> {
@@ -298,7 +289,7 @@ impl PySimulation {
             Some(v) => vec3s("velocities", v)?,
             None => vec![glam::Vec3::ZERO; p.len()],
         };
-        let ids = self.lock(py)?.add_particles(&p, &v).or_raise(py)?;
+        let ids = self.lock()?.add_particles(&p, &v).or_raise()?;
         Ok((ids.start, ids.end))
     }
 
@@ -312,15 +303,15 @@ impl PySimulation {
     /// last substep; zero for the state equations).
     #[getter]
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let text = serde_json::to_string(self.lock(py)?.diagnostics())
-            .map_err(|e| raise(py, "SimulationError", e.to_string()))?;
+        let text = serde_json::to_string(self.lock()?.diagnostics())
+            .map_err(|e| exceptions::SimulationError::new_err(e.to_string()))?;
         py.import("json")?.call_method1("loads", (text,))
     }
 
     /// The largest stable step (s) for each limit, as a dict keyed by the limit's name.
     fn time_step_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
-        for (limit, dt) in self.lock(py)?.time_step_limits() {
+        for (limit, dt) in self.lock()?.time_step_limits() {
             let name = serde_json::to_value(limit)
                 .ok()
                 .and_then(|v| v.as_str().map(str::to_owned))
@@ -334,7 +325,7 @@ impl PySimulation {
     /// None.
     #[getter]
     fn interaction<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.lock(py)?
+        self.lock()?
             .interaction()
             .map(|i| {
                 let dict = PyDict::new(py);
@@ -350,7 +341,6 @@ impl PySimulation {
     /// (m, > 0), `strength` (m/s² at the centre; positive attracts, negative repels).
     fn set_interaction(
         &self,
-        py: Python<'_>,
         position: &Bound<'_, PyAny>,
         radius: f32,
         strength: f32,
@@ -362,35 +352,33 @@ impl PySimulation {
             strength,
             sweep: None,
         };
-        self.lock(py)?
+        self.lock()?
             .set_interaction(Some(field))
-            .map_err(|e| raise(py, "ArgumentError", e.to_string()))
+            .map_err(|e| exceptions::ArgumentError::new_err(e.to_string()))
     }
 
     /// Removes the interaction field.
-    fn clear_interaction(&self, py: Python<'_>) -> PyResult<()> {
-        self.lock(py)?.set_interaction(None).or_raise(py)
+    fn clear_interaction(&self) -> PyResult<()> {
+        self.lock()?.set_interaction(None).or_raise()
     }
 
     /// Moves the interaction field's centre to `position` (m).
-    fn move_interaction(&self, py: Python<'_>, position: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn move_interaction(&self, position: &Bound<'_, PyAny>) -> PyResult<()> {
         let position = vec3("position", position)?;
-        self.lock(py)?.move_interaction(position).or_raise(py)
+        self.lock()?.move_interaction(position).or_raise()
     }
 
     /// How many colliders the scene has.
     #[getter]
-    fn collider_count(&self, py: Python<'_>) -> PyResult<usize> {
-        Ok(self.lock(py)?.collider_count())
+    fn collider_count(&self) -> PyResult<usize> {
+        Ok(self.lock()?.collider_count())
     }
 
     /// Collider `index`'s pose: (translation m, rotation vector rad) as tuples; negative
     /// indices count from the end.
-    fn collider_pose(&self, py: Python<'_>, index: i64) -> PyResult<(Triple, Triple)> {
-        let sim = self.lock(py)?;
-        let pose = sim
-            .collider_pose(collider_index(py, &sim, index)?)
-            .or_raise(py)?;
+    fn collider_pose(&self, index: i64) -> PyResult<(Triple, Triple)> {
+        let sim = self.lock()?;
+        let pose = sim.collider_pose(collider_index(&sim, index)?).or_raise()?;
         Ok((
             triple(pose.translation),
             triple(pose.rotation.to_scaled_axis()),
@@ -401,24 +389,23 @@ impl PySimulation {
     #[pyo3(signature = (index, translation, rotation = None))]
     fn set_collider_pose(
         &self,
-        py: Python<'_>,
         index: i64,
         translation: &Bound<'_, PyAny>,
         rotation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let t = vec3("translation", translation)?;
         let r = rotation.map_or(Ok(glam::Vec3::ZERO), |r| vec3("rotation", r))?;
-        let mut sim = self.lock(py)?;
-        let i = collider_index(py, &sim, index)?;
-        sim.set_collider_pose(i, t, r).or_raise(py)
+        let mut sim = self.lock()?;
+        let i = collider_index(&sim, index)?;
+        sim.set_collider_pose(i, t, r).or_raise()
     }
 
     /// Collider `index`'s velocity: (linear m/s, angular rad/s) as tuples.
-    fn collider_velocity(&self, py: Python<'_>, index: i64) -> PyResult<(Triple, Triple)> {
-        let sim = self.lock(py)?;
+    fn collider_velocity(&self, index: i64) -> PyResult<(Triple, Triple)> {
+        let sim = self.lock()?;
         let (linear, angular) = sim
-            .collider_velocity(collider_index(py, &sim, index)?)
-            .or_raise(py)?;
+            .collider_velocity(collider_index(&sim, index)?)
+            .or_raise()?;
         Ok((triple(linear), triple(angular)))
     }
 
@@ -426,16 +413,15 @@ impl PySimulation {
     #[pyo3(signature = (index, linear, angular = None))]
     fn set_collider_velocity(
         &self,
-        py: Python<'_>,
         index: i64,
         linear: &Bound<'_, PyAny>,
         angular: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let l = vec3("linear", linear)?;
         let a = angular.map_or(Ok(glam::Vec3::ZERO), |a| vec3("angular", a))?;
-        let mut sim = self.lock(py)?;
-        let i = collider_index(py, &sim, index)?;
-        sim.set_collider_velocity(i, l, a).or_raise(py)
+        let mut sim = self.lock()?;
+        let i = collider_index(&sim, index)?;
+        sim.set_collider_velocity(i, l, a).or_raise()
     }
 
     fn __repr__(&self) -> String {
