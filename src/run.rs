@@ -300,6 +300,206 @@ fn fixed_camera(sim: &Simulation, aspect: f32) -> Result<Camera, Error> {
     Ok(scene_camera(&[], &points, aspect)?)
 }
 
+/// The files of a run in `--out`.
+struct Outputs {
+    root: PathBuf,
+    frames: PathBuf,
+    particles: PathBuf,
+    checkpoint: PathBuf,
+    diagnostics: PathBuf,
+}
+
+impl Outputs {
+    /// Creates `--out` and the folders the settings write into.
+    fn create(settings: &Settings) -> Result<Self, Error> {
+        let root = settings.out.clone();
+        let out = Self {
+            frames: root.join("frames"),
+            particles: root.join("particles"),
+            checkpoint: root.join("checkpoint.json"),
+            diagnostics: root.join("diagnostics.jsonl"),
+            root,
+        };
+        for (dir, wanted) in [
+            (&out.root, true),
+            (&out.frames, settings.render != RenderMode::None),
+            (&out.particles, settings.export != Export::None),
+        ] {
+            if wanted && dir.exists() && !dir.is_dir() {
+                return Err(format!(
+                    "{} exists and is not a directory: --out needs a directory (it is created \
+                     if missing)",
+                    dir.display()
+                )
+                .into());
+            }
+            if wanted {
+                std::fs::create_dir_all(dir)
+                    .map_err(|e| format!("cannot create the directory {}: {e}", dir.display()))?;
+            }
+        }
+        Ok(out)
+    }
+
+    fn frame_png(&self, k: usize) -> PathBuf {
+        self.frames.join(format!("frame_{k:05}.png"))
+    }
+}
+
+/// A run under way: the simulation, the frame it is at, and what it has written.
+struct Job {
+    sim: Simulation,
+    /// The first frame this invocation draws (0, or the one after a resumed checkpoint's).
+    first: usize,
+    diagnostics: Vec<Diagnostics>,
+    diagnostics_file: std::fs::File,
+    painter: Option<Painter>,
+}
+
+impl Job {
+    /// A fresh run of `scene`, or the one whose checkpoint is in `--out` with `--resume`.
+    fn start(scene: Scene, settings: &Settings, out: &Outputs) -> Result<Self, Error> {
+        let saved = match settings.resume {
+            true => Some(load(&out.checkpoint, settings.fps, &scene)?),
+            false => None,
+        };
+        // The camera is the one the run started with, resumed or not.
+        let initial = Simulation::new(scene)?;
+        let mut painter = match settings.render {
+            RenderMode::None => None,
+            _ => Some(Painter::new(settings, &initial)?),
+        };
+        let path = &out.diagnostics;
+        let (sim, first, diagnostics) = match saved {
+            Some(saved) => {
+                let diagnostics = resume_diagnostics(path, saved.frame)?;
+                if let Some(p) = painter.as_mut() {
+                    p.replay((0..=saved.frame).map(|k| out.frame_png(k)))?;
+                }
+                let sim = Simulation::from_checkpoint(saved.checkpoint)?;
+                (sim, saved.frame + 1, diagnostics)
+            }
+            None => {
+                std::fs::write(path, "")
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                (initial, 0, Vec::new())
+            }
+        };
+        let diagnostics_file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(Self {
+            sim,
+            first,
+            diagnostics,
+            diagnostics_file,
+            painter,
+        })
+    }
+
+    /// Simulates and writes every frame up to `--duration`; returns whether Ctrl-C (`stop`)
+    /// ended it early. The last frame reached is always saved.
+    fn frames(
+        &mut self,
+        settings: &Settings,
+        out: &Outputs,
+        stop: &AtomicBool,
+    ) -> Result<bool, Error> {
+        let frames = (f64::from(settings.duration) * f64::from(settings.fps)).round() as usize;
+        let bar = progress::bar(frames as u64 + 1, settings.quiet);
+        bar.set_position(self.first as u64);
+        let mut interrupted = false;
+        let every = settings.checkpoint_every.max(1);
+        // The last frame's state until it is saved: a Ctrl-C between frames saves it, so that a
+        // resumed run loses nothing (a copy of the particles per frame, far below a frame's
+        // steps).
+        let mut unsaved: Option<Saved> = None;
+        for k in self.first..=frames {
+            if stop.load(Ordering::Relaxed) {
+                interrupted = true;
+                break;
+            }
+            if k > 0 {
+                let target = k as f64 / f64::from(settings.fps);
+                self.sim
+                    .advance_to_while(target, || !stop.load(Ordering::Relaxed))?;
+                if self.sim.time() < target {
+                    // Ctrl-C between substeps: this state is not a frame's, so it is neither
+                    // drawn nor saved; the last frame's is.
+                    interrupted = true;
+                    break;
+                }
+            }
+            self.write_frame(k, settings, out)?;
+            let saved = Saved {
+                frame: k,
+                fps: settings.fps,
+                checkpoint: self.sim.checkpoint(),
+            };
+            if k % every == 0 || k == frames || stop.load(Ordering::Relaxed) {
+                save(&out.checkpoint, &saved)?;
+                unsaved = None;
+            } else {
+                unsaved = Some(saved);
+            }
+            let sim = &self.sim;
+            bar.set_message(format!("t = {:.3} s, {} particles", sim.time(), sim.len()));
+            bar.inc(1);
+        }
+        if let Some(saved) = unsaved.filter(|_| interrupted) {
+            save(&out.checkpoint, &saved)?;
+        }
+        bar.finish_and_clear();
+        Ok(interrupted)
+    }
+
+    /// Frame `k`'s image, particle file and diagnostics line.
+    fn write_frame(&mut self, k: usize, settings: &Settings, out: &Outputs) -> Result<(), Error> {
+        if let Some(p) = self.painter.as_mut() {
+            p.paint(&self.sim, &out.frame_png(k))?;
+        }
+        if let Some(ext) = settings.export.extension() {
+            let path = out.particles.join(format!("frame_{k:05}.{ext}"));
+            settings
+                .export
+                .write(&self.sim, &path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        }
+        self.diagnostics.push(*self.sim.diagnostics());
+        let line = serde_json::to_string(self.sim.diagnostics())?;
+        writeln!(self.diagnostics_file, "{line}")
+            .map_err(|e| format!("cannot write {}: {e}", out.diagnostics.display()))?;
+        Ok(())
+    }
+
+    /// Closes the GIF and writes `summary.json`; returns its path.
+    fn finish(
+        self,
+        settings: &Settings,
+        interrupted: bool,
+        start: Instant,
+    ) -> Result<PathBuf, Error> {
+        let adapter = self.painter.as_ref().map(|p| p.renderer.gpu().describe());
+        if let Some(p) = self.painter {
+            p.gif.finish()?;
+        }
+        let summary = Summary {
+            settings,
+            interrupted,
+            adapter,
+            wall_seconds: start.elapsed().as_secs_f64(),
+            frames: self.diagnostics.len(),
+            particles: self.sim.len(),
+            diagnostics: self.diagnostics,
+        };
+        let path = settings.out.join("summary.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&summary)?)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(path)
+    }
+}
+
 /// Runs `scene` with `settings`, writing into `settings.out`; returns the summary's path.
 pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
     validate(settings)?;
@@ -308,132 +508,9 @@ pub fn run(mut scene: Scene, settings: &Settings) -> Result<PathBuf, Error> {
     if let Some(cap) = settings.max_particles {
         scene.max_particles = cap;
     }
-    let frames_dir = settings.out.join("frames");
-    let particles_dir = settings.out.join("particles");
-    for (dir, wanted) in [
-        (&settings.out, true),
-        (&frames_dir, settings.render != RenderMode::None),
-        (&particles_dir, settings.export != Export::None),
-    ] {
-        if wanted && dir.exists() && !dir.is_dir() {
-            return Err(format!(
-                "{} exists and is not a directory: --out needs a directory (it is created if \
-                 missing)",
-                dir.display()
-            )
-            .into());
-        }
-        if wanted {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| format!("cannot create the directory {}: {e}", dir.display()))?;
-        }
-    }
+    let out = Outputs::create(settings)?;
     let start = Instant::now();
-    let frame_png = |k: usize| frames_dir.join(format!("frame_{k:05}.png"));
-    let checkpoint_path = settings.out.join("checkpoint.json");
-    let diagnostics_path = settings.out.join("diagnostics.jsonl");
-    let saved = match settings.resume {
-        true => Some(load(&checkpoint_path, settings.fps, &scene)?),
-        false => None,
-    };
-    // The camera is the one the run started with, resumed or not.
-    let initial = Simulation::new(scene)?;
-    let mut painter = match settings.render {
-        RenderMode::None => None,
-        _ => Some(Painter::new(settings, &initial)?),
-    };
-    let (mut sim, first, mut diagnostics) = match saved {
-        Some(saved) => {
-            let diagnostics = resume_diagnostics(&diagnostics_path, saved.frame)?;
-            if let Some(p) = painter.as_mut() {
-                p.replay((0..=saved.frame).map(frame_png))?;
-            }
-            let sim = Simulation::from_checkpoint(saved.checkpoint)?;
-            (sim, saved.frame + 1, diagnostics)
-        }
-        None => {
-            std::fs::write(&diagnostics_path, "")
-                .map_err(|e| format!("cannot write {}: {e}", diagnostics_path.display()))?;
-            (initial, 0, Vec::new())
-        }
-    };
-    let mut diagnostics_file = std::fs::OpenOptions::new()
-        .append(true)
-        .open(&diagnostics_path)
-        .map_err(|e| format!("cannot write {}: {e}", diagnostics_path.display()))?;
-    let frames = (f64::from(settings.duration) * f64::from(settings.fps)).round() as usize;
-    let bar = progress::bar(frames as u64 + 1, settings.quiet);
-    bar.set_position(first as u64);
-    let mut interrupted = false;
-    let every = settings.checkpoint_every.max(1);
-    // The last frame's state until it is saved: a Ctrl-C between frames saves it, so that a
-    // resumed run loses nothing (a copy of the particles per frame, far below a frame's steps).
-    let mut unsaved: Option<Saved> = None;
-    for k in first..=frames {
-        if stop.load(Ordering::Relaxed) {
-            interrupted = true;
-            break;
-        }
-        if k > 0 {
-            let target = k as f64 / f64::from(settings.fps);
-            sim.advance_to_while(target, || !stop.load(Ordering::Relaxed))?;
-            if sim.time() < target {
-                // Ctrl-C between substeps: this state is not a frame's, so it is neither drawn
-                // nor saved; the last frame's is.
-                interrupted = true;
-                break;
-            }
-        }
-        if let Some(p) = painter.as_mut() {
-            p.paint(&sim, &frame_png(k))?;
-        }
-        if let Some(ext) = settings.export.extension() {
-            let path = particles_dir.join(format!("frame_{k:05}.{ext}"));
-            settings
-                .export
-                .write(&sim, &path)
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        }
-        diagnostics.push(*sim.diagnostics());
-        writeln!(
-            diagnostics_file,
-            "{}",
-            serde_json::to_string(sim.diagnostics())?
-        )
-        .map_err(|e| format!("cannot write {}: {e}", diagnostics_path.display()))?;
-        let saved = Saved {
-            frame: k,
-            fps: settings.fps,
-            checkpoint: sim.checkpoint(),
-        };
-        if k % every == 0 || k == frames || stop.load(Ordering::Relaxed) {
-            save(&checkpoint_path, &saved)?;
-            unsaved = None;
-        } else {
-            unsaved = Some(saved);
-        }
-        bar.set_message(format!("t = {:.3} s, {} particles", sim.time(), sim.len()));
-        bar.inc(1);
-    }
-    if let Some(saved) = unsaved.filter(|_| interrupted) {
-        save(&checkpoint_path, &saved)?;
-    }
-    bar.finish_and_clear();
-    let adapter = painter.as_ref().map(|p| p.renderer.gpu().describe());
-    if let Some(p) = painter {
-        p.gif.finish()?;
-    }
-    let summary = Summary {
-        settings,
-        interrupted,
-        adapter,
-        wall_seconds: start.elapsed().as_secs_f64(),
-        frames: diagnostics.len(),
-        particles: sim.len(),
-        diagnostics,
-    };
-    let path = settings.out.join("summary.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&summary)?)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(path)
+    let mut job = Job::start(scene, settings, &out)?;
+    let interrupted = job.frames(settings, &out, &stop)?;
+    job.finish(settings, interrupted, start)
 }

@@ -2,7 +2,7 @@
 //! character replaced at every tenth byte, loads or is refused with a message, never a panic;
 //! what loads either validates or names its bad fields.
 
-use sph_core::{Scene, SphError};
+use sph_core::{Scene, Simulation, SphError};
 
 fn scenes() -> Vec<(String, String)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes");
@@ -88,4 +88,18 @@ fn a_parse_error_gives_the_line() {
     let text = "[fluid]\nspacing = 0.02\n[pressure\nmodel = \"tait\"\n";
     let message = Scene::from_toml_str(text).unwrap_err().to_string();
     assert!(message.contains("line 3"), "{message}");
+}
+
+#[test]
+fn the_dfsph_scene_file_is_the_benchmark_preset() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dfsph_dam_break.toml");
+    let file = Simulation::new(Scene::from_path(path).unwrap()).unwrap();
+    let preset = Simulation::new(sph_core::presets::dfsph_dam_break(0.0182)).unwrap();
+    assert_eq!(file.len(), 10_648);
+    assert_eq!(file.len(), preset.len());
+    assert_eq!(
+        file.boundary_particle_count(),
+        preset.boundary_particle_count()
+    );
+    assert_eq!(file.resolution(), preset.resolution());
 }

@@ -25,7 +25,7 @@ pub struct Fluid {
     pub support_radius: Option<f32>,
     /// Particle mass in kg. By default it is chosen so that the interior of a lattice at the
     /// spacing has exactly the rest density under the density kernel's sum; a set mass must be
-    /// within [`MASS_TOLERANCE`](crate::scene::MASS_TOLERANCE) of that one.
+    /// within [`MASS_TOLERANCE`] of that one.
     pub mass: Option<f32>,
     /// The kernel density and pressure are computed with; by default Wendland C2 for every
     /// solver. Viscosity and surface tension keep the paper's kernels.
@@ -165,3 +165,7 @@ fn lattice_sites(d: f32, kernel: &DensityKernel) -> impl Iterator<Item = [i32; 3
     let n = (kernel.support() / d).ceil() as i32;
     (-n..=n).flat_map(move |i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| [i, j, k])))
 }
+
+/// How far (as a fraction) a set `fluid.mass` may put the lattice's density from
+/// `rest_density`: 10 % covers `ρ₀d³` for every kernel's lattice sum at `h/d` from 1.8 to 10.
+pub const MASS_TOLERANCE: f32 = 0.1;

@@ -44,7 +44,7 @@ fn coincident_particles_are_refused_and_a_tight_cluster_stays_finite() {
             .for_each(|(i, p)| p.x += i as f32 * 1e-4);
         sim.add_particles(&near, &[Vec3::ZERO; 8]).unwrap();
         for _ in 0..50 {
-            sim.advance(1e-3).unwrap();
+            sim.advance(1e-2).unwrap();
         }
         assert!(finite(&sim), "{}: non-finite state", config.name);
     }

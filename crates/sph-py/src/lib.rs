@@ -17,6 +17,10 @@ static ALLOCATOR: peak_alloc::PeakAlloc = peak_alloc::PeakAlloc;
 /// The compiled part of the `sphfluid` package.
 #[pymodule]
 fn _sphfluid(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // The exception classes are Python's (`errors::exceptions` imports them when first raised):
+    // importing them here makes a broken installation fail at `import sphfluid` with an
+    // ImportError, never later inside a call.
+    m.py().import("sphfluid.errors")?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<simulation::PySimulation>()?;

@@ -129,17 +129,3 @@ fn dfsph_and_tait_agree_on_the_surge_front() {
         );
     }
 }
-
-#[test]
-fn the_dfsph_scene_file_is_the_benchmark_preset() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dfsph_dam_break.toml");
-    let file = Simulation::new(sph_core::Scene::from_path(path).unwrap()).unwrap();
-    let preset = Simulation::new(sph_core::presets::dfsph_dam_break(0.0182)).unwrap();
-    assert_eq!(file.len(), 10_648);
-    assert_eq!(file.len(), preset.len());
-    assert_eq!(
-        file.boundary_particle_count(),
-        preset.boundary_particle_count()
-    );
-    assert_eq!(file.resolution(), preset.resolution());
-}

@@ -9,7 +9,9 @@ pub mod presets;
 /// The problem collector and message formatting, kept here under its old name.
 pub use crate::problems as validate;
 
-pub use crate::fluid::{DEFAULT_SPACING, Fluid, Resolution, lattice_gradient_factor, lattice_mass};
+pub use crate::fluid::{
+    DEFAULT_SPACING, Fluid, MASS_TOLERANCE, Resolution, lattice_gradient_factor, lattice_mass,
+};
 pub use block::{Block, Region};
 pub use emitter::Emitter;
 
@@ -187,6 +189,18 @@ impl Scene {
         let mut p = Problems::default();
         self.fluid.validate(&mut p);
         self.pressure.validate(&mut p);
+        self.validate_pairing(&mut p);
+        self.validate_terms(&mut p);
+        self.validate_stepping(&mut p);
+        self.validate_contents(&mut p);
+        if p.is_empty() {
+            self.validate_counts(&mut p);
+        }
+        p.into_result()
+    }
+
+    /// The combinations of solver, pressure force and boundary model that cannot work.
+    fn validate_pairing(&self, p: &mut Problems) {
         if self.pressure.dfsph().is_some() && self.pressure_force == PressureForce::Muller2003 {
             p.push(
                 "pressure_force",
@@ -218,11 +232,15 @@ impl Scene {
                  set boundary = \"particles\", or use a state equation",
             );
         }
+    }
+
+    /// The optional terms' settings, and gravity.
+    fn validate_terms(&self, p: &mut Problems) {
         if let Some(v) = &self.viscosity {
-            v.validate(&mut p);
+            v.validate(p);
         }
         if let Some(a) = &self.artificial_viscosity {
-            a.validate(&mut p);
+            a.validate(p);
             if self.pressure.speed_of_sound().is_none() {
                 p.push(
                     "artificial_viscosity",
@@ -232,13 +250,17 @@ impl Scene {
             }
         }
         if let Some(s) = &self.surface_tension {
-            s.validate(&mut p);
+            s.validate(p);
         }
         if let Some(i) = &self.interaction {
-            i.validate("interaction", &mut p);
+            i.validate("interaction", p);
         }
         p.finite_vec("gravity", self.gravity);
-        self.time.validate(&mut p);
+    }
+
+    /// The time-stepping settings, and the CFL factor a state equation allows.
+    fn validate_stepping(&self, p: &mut Problems) {
+        self.time.validate(p);
         if self.pressure.speed_of_sound().is_some() && self.time.cfl > MAX_ACOUSTIC_CFL {
             p.push(
                 "time.cfl",
@@ -249,8 +271,12 @@ impl Scene {
                 ),
             );
         }
+    }
+
+    /// Blocks, emitters, colliders, the kill box and the particle cap.
+    fn validate_contents(&self, p: &mut Problems) {
         for (i, b) in self.blocks.iter().enumerate() {
-            b.validate(&format!("blocks[{i}]"), &mut p);
+            b.validate(&format!("blocks[{i}]"), p);
         }
         let volume = self.block_volume();
         if self.fluid.particles.is_some() && (volume.is_nan() || volume <= 0.0) {
@@ -260,10 +286,10 @@ impl Scene {
             );
         }
         for (i, e) in self.emitters.iter().enumerate() {
-            e.validate(&format!("emitters[{i}]"), self.fluid.spacing, &mut p);
+            e.validate(&format!("emitters[{i}]"), self.fluid.spacing, p);
         }
         for (i, c) in self.colliders.iter().enumerate() {
-            c.validate(&format!("colliders[{i}]"), &mut p);
+            c.validate(&format!("colliders[{i}]"), p);
         }
         if let Some(k) = &self.kill_box {
             p.finite_vec("kill_box.min", k.min);
@@ -281,10 +307,6 @@ impl Scene {
             0.0,
             MAX_COUNT as f32,
         );
-        if p.is_empty() {
-            self.validate_counts(&mut p);
-        }
-        p.into_result()
     }
 
     /// The particle counts, the support, the reach and the steps, checked only once sizes are
@@ -541,10 +563,6 @@ pub fn bounded_message(message: &str) -> String {
 
 /// The widest support a scene may ask for, in spacings.
 pub const MAX_SUPPORT_RATIO: f32 = 10.0;
-
-/// How far (as a fraction) a set `fluid.mass` may put the lattice's density from
-/// `rest_density`: 10 % covers `ρ₀d³` for every kernel's lattice sum at `h/d` from 1.8 to 10.
-pub const MASS_TOLERANCE: f32 = 0.1;
 
 /// The finest fraction of the spacing that f32 positions must resolve everywhere in a scene
 /// (positions `x·2⁻²³` apart at `x` m from the origin): a block at 1e5 m with a 0.01 m spacing,

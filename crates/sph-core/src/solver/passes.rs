@@ -12,6 +12,7 @@ use crate::forces::terms::{
 };
 use crate::forces::{
     Interaction, Muller2003Viscosity, SurfaceTension, SurfaceTensionModel, artificial_viscosity,
+    monaghan_pi,
 };
 use crate::kernel::Kernels;
 use crate::math::{Pose, Vec3};
@@ -168,17 +169,8 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm>(
             P::walls(&c, &own, b, &mut sums);
             // The walls damp impacts too: else a particle that reaches a dry floor bounces off.
             if let Some(alpha_c_h) = input.artificial {
-                akinci2012::friction(
-                    b,
-                    i,
-                    x,
-                    v,
-                    rho,
-                    alpha_c_h,
-                    h2,
-                    &k.density,
-                    &mut sums.acceleration,
-                );
+                let pi = |r, r2, vb| monaghan_pi(alpha_c_h, r, r2, v - vb, rho, h2);
+                akinci2012::friction(b, i, x, &k.density, &mut sums.acceleration, pi);
             }
         }
         let cohesion = S::finish(&c, surface, &mut sums);

@@ -22,7 +22,6 @@ pub(crate) use particles::BoundaryParticles;
 pub(crate) use samples::BoundarySamples;
 pub use samples::{SAMPLE_FRACTION, sample_surface, wall_offset};
 
-use crate::forces::monaghan_pi;
 use crate::kernel::DensityKernel;
 use crate::math::Vec3;
 use crate::neighbour::NeighbourLists;
@@ -77,24 +76,20 @@ pub(crate) fn pressure_push(
     sum * -p_over_rho2
 }
 
-/// The walls' friction on fluid particle `i` (Akinci et al. 2012, eq. 11): Monaghan's `Π` with
-/// each sample's velocity and `Ψ` for its mass, subtracted from `acceleration` (m/s²) sample by
-/// sample. `alpha_c_h` is `α c h` (m²/s), `h2` the squared support radius.
-#[allow(clippy::too_many_arguments)]
+/// The walls' friction on fluid particle `i` (Akinci et al. 2012, eq. 11): a pair viscosity
+/// `pi(x_i − x_b, |x_i − x_b|², v_b)` (Monaghan's `Π`, m⁵/(kg s²)) with each sample's `Ψ` for
+/// its mass, subtracted from `acceleration` (m/s²) sample by sample.
 #[inline]
 pub(crate) fn friction(
     b: &BoundaryView,
     i: usize,
     xi: Vec3,
-    vi: Vec3,
-    rho_i: f32,
-    alpha_c_h: f32,
-    h2: f32,
     w: &DensityKernel,
     acceleration: &mut Vec3,
+    pi: impl Fn(Vec3, f32, Vec3) -> f32,
 ) {
     b.for_each_near(i, xi, |s, r, r2| {
-        let pi = monaghan_pi(alpha_c_h, r, r2, vi - b.velocities[s], rho_i, h2);
+        let pi = pi(r, r2, b.velocities[s]);
         *acceleration -= w.gradient_r2(r, r2) * (b.psi[s] * pi);
     });
 }
