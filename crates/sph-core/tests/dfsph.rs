@@ -1,6 +1,9 @@
 //! DFSPH: it keeps density at rest to its tolerance and survives degenerate inputs (its
 //! determinism and resumption are tested with every solver's, in `every_solver.rs`).
 
+mod common;
+
+use common::finite;
 use sph_core::boundary::{BoundaryModel, Collider};
 use sph_core::constants::GRAVITY;
 use sph_core::pressure::{Dfsph, PressureForce, PressureModel, Tait};
@@ -10,18 +13,6 @@ use sph_core::{Scene, Simulation, SphError, Vec3};
 
 fn dfsph_scene(spacing: f32) -> Scene {
     sph_core::presets::dfsph_dam_break(spacing)
-}
-
-fn finite(sim: &Simulation) -> bool {
-    sim.positions()
-        .iter()
-        .chain(sim.velocities())
-        .all(|v| v.is_finite())
-        && sim
-            .densities()
-            .iter()
-            .chain(sim.pressures())
-            .all(|v| v.is_finite())
 }
 
 /// Free space (no colliders), DFSPH, gravity: the degenerate cases.
