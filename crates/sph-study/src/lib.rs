@@ -22,7 +22,8 @@ pub mod report;
 mod run;
 pub mod stability;
 
-pub use run::{Findings, StudyError, run_case_measured, run_study, write};
+pub use report::Findings;
+pub use run::{StudyError, run_case_measured, run_study, write};
 
 use serde::{Deserialize, Serialize};
 use sph_core::boundary::BoundaryModel;

@@ -1,15 +1,28 @@
 //! The study's tables: one CSV row per run, and the markdown report with the recommendations,
 //! the stability tables and every run.
 
-use crate::Findings;
 use crate::pareto::best_within;
-use crate::stability::{Stepping, Trial, Verdict};
+use crate::stability::{CriticalCfl, Stepping, Trial, Verdict};
 use crate::{Extent, Metric, Outcome};
 use sph_core::boundary::BoundaryModel;
 use sph_core::kernel::SmoothingKernel;
 use sph_core::timestep::MAX_ACOUSTIC_CFL;
 use std::fmt::Write;
 use std::path::PathBuf;
+
+/// Everything one study found.
+pub struct Findings {
+    /// The grid that was run.
+    pub extent: Extent,
+    /// One outcome per case, in grid order.
+    pub outcomes: Vec<Outcome>,
+    /// The stability sweep with adaptive steps (empty if skipped).
+    pub adaptive: Vec<Trial>,
+    /// The stability sweep with fixed steps (empty if skipped).
+    pub fixed: Vec<Trial>,
+    /// The largest stable acoustic CFL factor per stiffness (empty if skipped).
+    pub critical: Vec<CriticalCfl>,
+}
 
 const COLUMNS: [&str; 16] = [
     "label",
@@ -201,13 +214,19 @@ fn stability(s: &mut String, f: &Findings) {
          plus the surface energy σA the block could release, to 1 % of MgH/2 plus 10 % of the \
          largest kinetic energy (symplectic Euler's energy wobbles at λ = 1).\n\n",
     );
-    let stable = f
-        .adaptive
+    adaptive_table(s, &f.adaptive);
+    fixed_table(s, &f.fixed);
+    critical_table(s, &f.critical);
+    s.push('\n');
+}
+
+/// The adaptive sweep: how many settings were stable, the worst energy, and every other one.
+fn adaptive_table(s: &mut String, trials: &[Trial]) {
+    let stable = trials
         .iter()
         .filter(|t| matches!(t.verdict, Verdict::Stable { .. }))
         .count();
-    let worst = f
-        .adaptive
+    let worst = trials
         .iter()
         .filter_map(|t| match t.verdict {
             Verdict::Stable { energy_gain, .. } => Some(energy_gain),
@@ -220,21 +239,23 @@ fn stability(s: &mut String, f: &Findings) {
          viscosity 0, 1, 10³ × water, CFL 0.1, 0.4, {MAX_ACOUSTIC_CFL} and surface tension 0, \
          1, 100 × water (Müller's and Akinci's): **{stable} of {} stable**; the largest energy \
          above the bound was {worst:.2e} MgH/2.\n",
-        f.adaptive.len()
+        trials.len()
     );
-    for t in f
-        .adaptive
+    for t in trials
         .iter()
         .filter(|t| !matches!(t.verdict, Verdict::Stable { .. }))
     {
         let _ = writeln!(s, "- {:?}: {}", t.knobs, verdict(t));
     }
+}
+
+/// The fixed steps: a verdict per stiffness and step.
+fn fixed_table(s: &mut String, trials: &[Trial]) {
     s.push_str(
         "\nFixed steps (0.05 s or 200 steps, water's viscosity): each either runs stably or is \
          refused up front naming the limit.\n\n| k (m²/s²) \\ dt (s) |",
     );
-    let dts: Vec<f32> = f
-        .fixed
+    let dts: Vec<f32> = trials
         .iter()
         .filter_map(|t| match t.stepping {
             Stepping::Fixed { dt, .. } => Some(dt),
@@ -252,20 +273,24 @@ fn stability(s: &mut String, f: &Findings) {
     s.push_str("\n|---|");
     s.push_str(&"---|".repeat(dts.len()));
     let mut last = f32::NAN;
-    for t in &f.fixed {
+    for t in trials {
         if t.knobs.stiffness != last {
             last = t.knobs.stiffness;
             let _ = write!(s, "\n| {:e} |", last);
         }
         let _ = write!(s, " {} |", verdict(t));
     }
+}
+
+/// The critical CFL factor per stiffness.
+fn critical_table(s: &mut String, critical: &[CriticalCfl]) {
     s.push_str(
         "\n\nCritical CFL: the largest fixed step found stable (bisection to 2 %, refusals off) \
          as `λ = dt·c/h`, against the CFL condition's 1 and the largest step accepted by \
          default (`cfl × fixed_dt_tolerance` = 0.4 × 2).\n\n\
          | k (m²/s²) | c (m/s) | measured λ | predicted λ | accepted λ |\n|---:|---:|---:|---:|---:|\n",
     );
-    for c in &f.critical {
+    for c in critical {
         let _ = writeln!(
             s,
             "| {:e} | {:.0} | {:.2} | {:.2} | {:.2} |",
@@ -276,7 +301,6 @@ fn stability(s: &mut String, f: &Findings) {
             c.accepted
         );
     }
-    s.push('\n');
 }
 
 fn every_run(s: &mut String, outcomes: &[Outcome]) {

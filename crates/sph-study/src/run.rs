@@ -1,25 +1,12 @@
 //! A whole study: every case of a grid, the stability sweeps, and the files they are written
 //! to (a CSV, a JSON file, the markdown report and one Pareto plot per metric).
 
-use crate::stability::{self, CriticalCfl, Trial};
+use crate::report::Findings;
+use crate::stability;
 use crate::{Case, Extent, Outcome, grid, measure, plot, report, run_case};
 use peak_alloc::PeakAlloc;
 use sph_core::SphError;
 use std::path::{Path, PathBuf};
-
-/// Everything one study found.
-pub struct Findings {
-    /// The grid that was run.
-    pub extent: Extent,
-    /// One outcome per case, in grid order.
-    pub outcomes: Vec<Outcome>,
-    /// The stability sweep with adaptive steps (empty if skipped).
-    pub adaptive: Vec<Trial>,
-    /// The stability sweep with fixed steps (empty if skipped).
-    pub fixed: Vec<Trial>,
-    /// The largest stable acoustic CFL factor per stiffness (empty if skipped).
-    pub critical: Vec<CriticalCfl>,
-}
 
 /// What can stop a study.
 pub type StudyError = Box<dyn std::error::Error>;
