@@ -86,3 +86,36 @@ fn grid_handles_empty_single_and_coincident_points() {
     assert_eq!(grid_neighbours(&same, 0.1), naive_neighbours(&same, 0.1));
     assert_eq!(grid_neighbours(&same, 0.1)[0].len(), 4);
 }
+
+/// The lists of one cloud's points near each point of another (as the boundary samples near
+/// each fluid particle) against the direct test of every pair, for a dense grid, for one that
+/// folds cells, and for queries outside the grid's box. Pins the vector scan's edge handling:
+/// rows whose length is not a multiple of its block, and the padding past the last particle.
+#[test]
+fn lists_between_two_clouds_match_every_pair() {
+    let h = 0.05;
+    for (seed, targets) in [
+        (7, random_cloud(1203, Vec3::splat(0.4), 7)),
+        (8, {
+            let mut c = random_cloud(900, Vec3::splat(0.3), 8);
+            c.extend(random_cloud(100, Vec3::splat(500.0), 9));
+            c
+        }),
+    ] {
+        let mut queries = random_cloud(700, Vec3::splat(0.5), seed + 100);
+        queries.extend([Vec3::splat(-1.0), Vec3::new(0.2, -0.03, 0.2)]);
+        let mut grid = NeighbourGrid::new(h);
+        grid.rebuild(&targets);
+        let order = grid.order().to_vec();
+        let mut lists = NeighbourLists::default();
+        lists.build_between(&grid, &queries);
+        for (q, &x) in queries.iter().enumerate() {
+            let mut found: Vec<u32> = lists.of(q).iter().map(|&k| order[k as usize]).collect();
+            found.sort_unstable();
+            let expected: Vec<u32> = (0..targets.len() as u32)
+                .filter(|&j| (x - targets[j as usize]).length_squared() < h * h)
+                .collect();
+            assert_eq!(found, expected, "seed {seed}, query {q}");
+        }
+    }
+}

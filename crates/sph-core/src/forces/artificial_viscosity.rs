@@ -6,7 +6,7 @@
 //! resolutions to stop it.
 
 use super::terms::{Neighbour, Own, Sums};
-use crate::kernel::DensityKernel;
+use crate::kernel::PairKernel;
 use crate::math::Vec3;
 use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
@@ -46,7 +46,7 @@ pub(crate) fn monaghan_pi(alpha_c_h: f32, r: Vec3, r2: f32, v: Vec3, rho: f32, h
 pub(crate) fn pair(
     alpha_c_h: f32,
     h2: f32,
-    w: &DensityKernel,
+    w: &impl PairKernel,
     mass: f32,
     own: &Own,
     n: &Neighbour,
@@ -60,5 +60,5 @@ pub(crate) fn pair(
         0.5 * (own.rho + n.rho),
         h2,
     );
-    sums.acceleration -= w.gradient_r2(n.r, n.r2) * (mass * pi);
+    sums.acceleration -= w.gradient_d(n.r, n.r2, n.d) * (mass * pi);
 }

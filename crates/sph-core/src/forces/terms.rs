@@ -6,6 +6,7 @@
 use super::SurfaceTension;
 use crate::boundary::BoundaryView;
 use crate::kernel::Kernels;
+use crate::kernel::PairKernel;
 use crate::math::Vec3;
 
 /// Fluid particle `i`'s own values, read by every term (sorted order, SI units).
@@ -48,10 +49,12 @@ pub(crate) struct Sums {
     pub acceleration: Vec3,
 }
 
-/// What the terms read that is the same for every particle.
+/// What the terms read that is the same for every particle, with `K` the density kernel.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Constants<'a> {
+pub(crate) struct Constants<'a, K> {
     pub kernels: Kernels,
+    /// The density kernel, for pressure gradients.
+    pub density: K,
     /// Particle mass, kg.
     pub mass: f32,
     /// `μ m`, Pa·s·kg.
@@ -69,22 +72,22 @@ pub(crate) struct Constants<'a> {
 
 /// A pressure force: its pair term and the walls' push.
 pub(crate) trait PressureTerm {
-    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums);
-    fn walls(c: &Constants, own: &Own, b: &BoundaryView, sums: &mut Sums);
+    fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums);
+    fn walls<K: PairKernel>(c: &Constants<'_, K>, own: &Own, b: &BoundaryView, sums: &mut Sums);
 }
 
 /// A viscosity: its pair term.
 pub(crate) trait ViscosityTerm {
-    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums);
+    fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums);
 }
 
 /// A surface tension: a sum of its own over the neighbours, then its share of the sums, and an
 /// acceleration (m/s²) of its own that the pass adds last.
 pub(crate) trait SurfaceTerm {
     type Sum: Copy;
-    fn start(c: &Constants, own: &Own) -> Self::Sum;
-    fn pair(c: &Constants, own: &Own, n: &Neighbour, sum: &mut Self::Sum);
-    fn finish(c: &Constants, sum: Self::Sum, sums: &mut Sums) -> Vec3;
+    fn start<K: PairKernel>(c: &Constants<'_, K>, own: &Own) -> Self::Sum;
+    fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sum: &mut Self::Sum);
+    fn finish<K: PairKernel>(c: &Constants<'_, K>, sum: Self::Sum, sums: &mut Sums) -> Vec3;
 }
 
 /// A term the scene leaves off: nothing, compiled to nothing.
@@ -92,24 +95,24 @@ pub(crate) struct Off;
 
 impl PressureTerm for Off {
     #[inline(always)]
-    fn pair(_: &Constants, _: &Own, _: &Neighbour, _: &mut Sums) {}
+    fn pair<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbour, _: &mut Sums) {}
     #[inline(always)]
-    fn walls(_: &Constants, _: &Own, _: &BoundaryView, _: &mut Sums) {}
+    fn walls<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &BoundaryView, _: &mut Sums) {}
 }
 
 impl ViscosityTerm for Off {
     #[inline(always)]
-    fn pair(_: &Constants, _: &Own, _: &Neighbour, _: &mut Sums) {}
+    fn pair<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbour, _: &mut Sums) {}
 }
 
 impl SurfaceTerm for Off {
     type Sum = ();
     #[inline(always)]
-    fn start(_: &Constants, _: &Own) {}
+    fn start<K: PairKernel>(_: &Constants<'_, K>, _: &Own) {}
     #[inline(always)]
-    fn pair(_: &Constants, _: &Own, _: &Neighbour, _: &mut ()) {}
+    fn pair<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbour, _: &mut ()) {}
     #[inline(always)]
-    fn finish(_: &Constants, _: (), _: &mut Sums) -> Vec3 {
+    fn finish<K: PairKernel>(_: &Constants<'_, K>, _: (), _: &mut Sums) -> Vec3 {
         Vec3::ZERO
     }
 }

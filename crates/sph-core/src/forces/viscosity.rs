@@ -1,6 +1,7 @@
 //! The viscosity force of Müller et al. (SCA 2003), eq. (14).
 
 use super::terms::{Constants, Neighbour, Own, Sums, ViscosityTerm};
+use crate::kernel::PairKernel;
 use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
 
@@ -24,7 +25,7 @@ pub(crate) struct Muller2003Viscosity;
 
 impl ViscosityTerm for Muller2003Viscosity {
     #[inline(always)]
-    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums) {
+    fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums) {
         let lap_visc = c.kernels.viscosity.laplacian_at(n.d);
         sums.force += (n.v - own.v) * (c.mu_mass * lap_visc / n.rho);
     }

@@ -29,7 +29,91 @@ pub enum DensityKernel {
     WendlandC2(WendlandC2),
 }
 
+/// A density kernel evaluated from squared distances (value 1/m³, gradient 1/m⁴), so that a
+/// pass can be compiled for one kernel rather than choosing it at every pair.
+pub trait PairKernel: Copy + Send + Sync {
+    /// `W` at squared distance `r2` (m²).
+    fn value_r2(&self, r2: f32) -> f32;
+    /// `∇W` for the offset `r` with squared length `r2`.
+    fn gradient_r2(&self, r: Vec3, r2: f32) -> Vec3;
+    /// `∇W` for the offset `r` with squared length `r2` and length `d = √r2`, both known.
+    #[inline]
+    fn gradient_d(&self, r: Vec3, r2: f32, _d: f32) -> Vec3 {
+        self.gradient_r2(r, r2)
+    }
+}
+
+/// A computation that runs with the concrete kernel of a [`DensityKernel`]
+/// ([`DensityKernel::dispatch`]).
+pub trait WithKernel {
+    /// What it gives.
+    type Output;
+    /// Runs it with kernel `w`.
+    fn run<K: PairKernel>(self, w: K) -> Self::Output;
+}
+
+impl PairKernel for Poly6 {
+    #[inline]
+    fn value_r2(&self, r2: f32) -> f32 {
+        Poly6::value_r2(self, r2)
+    }
+    #[inline]
+    fn gradient_r2(&self, r: Vec3, r2: f32) -> Vec3 {
+        Poly6::gradient_r2(self, r, r2)
+    }
+}
+
+impl PairKernel for CubicSpline {
+    #[inline]
+    fn value_r2(&self, r2: f32) -> f32 {
+        self.value(r2.sqrt())
+    }
+    #[inline]
+    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
+        self.gradient(r)
+    }
+    #[inline]
+    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
+        self.gradient_at(r, d)
+    }
+}
+
+impl PairKernel for WendlandC2 {
+    #[inline]
+    fn value_r2(&self, r2: f32) -> f32 {
+        self.value(r2.sqrt())
+    }
+    #[inline]
+    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
+        self.gradient(r)
+    }
+    #[inline]
+    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
+        self.gradient_at(r, d)
+    }
+}
+
+impl PairKernel for DensityKernel {
+    #[inline]
+    fn value_r2(&self, r2: f32) -> f32 {
+        DensityKernel::value_r2(self, r2)
+    }
+    #[inline]
+    fn gradient_r2(&self, r: Vec3, r2: f32) -> Vec3 {
+        DensityKernel::gradient_r2(self, r, r2)
+    }
+}
+
 impl DensityKernel {
+    /// Runs `f` with the concrete kernel: one choice per pass instead of one per pair.
+    pub fn dispatch<F: WithKernel>(&self, f: F) -> F::Output {
+        match *self {
+            Self::Poly6(k) => f.run(k),
+            Self::CubicSpline(k) => f.run(k),
+            Self::WendlandC2(k) => f.run(k),
+        }
+    }
+
     /// `choice` for support radius `h` (m).
     pub fn new(choice: SmoothingKernel, h: f32) -> Self {
         match choice {

@@ -51,11 +51,7 @@ impl Kernel for CubicSpline {
     }
 
     fn gradient(&self, r: Vec3) -> Vec3 {
-        let d = r.length();
-        if d <= COINCIDENT * self.h {
-            return Vec3::ZERO;
-        }
-        r * (self.derivative(d / self.h) / d)
+        self.gradient_at(r, r.length())
     }
 
     /// `W'' + 2W'/r`: `k(72q − 36)/h²` inside `q ≤ ½`, `12k(1 − q)(2q − 1)/(q h²)` beyond.
@@ -69,5 +65,16 @@ impl Kernel for CubicSpline {
         } else {
             0.0
         }
+    }
+}
+
+impl CubicSpline {
+    /// [`Kernel::gradient`] for an offset `r` whose length `d = |r|` (m) is known already.
+    #[inline]
+    pub fn gradient_at(&self, r: Vec3, d: f32) -> Vec3 {
+        if d <= COINCIDENT * self.h {
+            return Vec3::ZERO;
+        }
+        r * (self.derivative(d / self.h) / d)
     }
 }

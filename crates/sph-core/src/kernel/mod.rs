@@ -9,7 +9,7 @@ mod spiky;
 mod viscosity;
 mod wendland;
 
-pub use choice::{DensityKernel, SmoothingKernel};
+pub use choice::{DensityKernel, PairKernel, SmoothingKernel, WithKernel};
 pub use cohesion::Cohesion;
 pub use cubic_spline::CubicSpline;
 pub use poly6::Poly6;

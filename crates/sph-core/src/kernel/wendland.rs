@@ -38,12 +38,7 @@ impl Kernel for WendlandC2 {
 
     /// `−20k (1 − q)³ r⃗ / h²`: smooth through the origin.
     fn gradient(&self, r: Vec3) -> Vec3 {
-        let q = r.length() / self.h;
-        if q >= 1.0 || q <= COINCIDENT {
-            return Vec3::ZERO;
-        }
-        let u = 1.0 - q;
-        r * (-20.0 * self.coefficient * u * u * u / (self.h * self.h))
+        self.gradient_at(r, r.length())
     }
 
     /// `W'' + 2W'/r = −60k (1 − q)² (1 − 2q) / h²`.
@@ -54,5 +49,18 @@ impl Kernel for WendlandC2 {
         }
         let u = 1.0 - q;
         -60.0 * self.coefficient * u * u * (1.0 - 2.0 * q) / (self.h * self.h)
+    }
+}
+
+impl WendlandC2 {
+    /// [`Kernel::gradient`] for an offset `r` whose length `d = |r|` (m) is known already.
+    #[inline]
+    pub fn gradient_at(&self, r: Vec3, d: f32) -> Vec3 {
+        let q = d / self.h;
+        if q >= 1.0 || q <= COINCIDENT {
+            return Vec3::ZERO;
+        }
+        let u = 1.0 - q;
+        r * (-20.0 * self.coefficient * u * u * u / (self.h * self.h))
     }
 }

@@ -23,9 +23,22 @@ pub struct NeighbourGrid {
     bucket_start: Vec<u32>,
     keys: Vec<u64>,
     order: Vec<u32>,
-    input_keys: Vec<u64>,
+    coordinates: Coordinates,
     input_buckets: Vec<u32>,
     cursor: Vec<u32>,
+}
+
+/// Candidates the lists test at once: a row's coordinates are read this many at a time, so
+/// that the distance test compiles to vector instructions.
+pub(crate) const LANES: usize = 8;
+
+/// The sorted particles' coordinates, one array per axis (m), so that a row of candidates is
+/// tested [`LANES`] at a time; each axis is padded with `LANES` points at infinity.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Coordinates {
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
+    pub z: Vec<f32>,
 }
 
 impl NeighbourGrid {
@@ -57,19 +70,42 @@ impl NeighbourGrid {
         layout.shift = table_shifts(layout.cells, positions.len());
         let buckets = 1usize << layout.shift.iter().sum::<u32>();
 
-        self.input_keys.resize(positions.len(), 0);
         self.input_buckets.resize(positions.len(), 0);
         let layout = self.layout;
-        self.input_keys
+        self.input_buckets
             .par_iter_mut()
-            .zip(self.input_buckets.par_iter_mut())
             .zip(positions.par_iter())
-            .for_each(|((key, bucket), &p)| {
-                let cell = layout.cell_of(p);
-                *key = pack(cell);
-                *bucket = layout.bucket_of(cell);
-            });
+            .for_each(|(bucket, &p)| *bucket = layout.bucket_of(layout.cell_of(p)));
         self.counting_sort(buckets);
+        self.gather_sorted(positions);
+    }
+
+    /// The keys and coordinates of the particles in sorted order.
+    fn gather_sorted(&mut self, positions: &[Vec3]) {
+        let n = positions.len();
+        let c = &mut self.coordinates;
+        for axis in [&mut c.x, &mut c.y, &mut c.z] {
+            axis.resize(n, 0.0);
+            axis.resize(n + LANES, f32::INFINITY);
+        }
+        self.keys.resize(n, 0);
+        let layout = self.layout;
+        self.keys
+            .par_iter_mut()
+            .zip(c.x[..n].par_iter_mut())
+            .zip(c.y[..n].par_iter_mut())
+            .zip(c.z[..n].par_iter_mut())
+            .zip(self.order.par_iter())
+            .for_each(|((((key, x), y), z), &i)| {
+                let p = positions[i as usize];
+                *key = pack(layout.cell_of(p));
+                (*x, *y, *z) = (p.x, p.y, p.z);
+            });
+    }
+
+    /// The sorted particles' coordinates.
+    pub(crate) fn coordinates(&self) -> &Coordinates {
+        &self.coordinates
     }
 
     /// The sorted order: entry `k` is the input index of the `k`-th particle in cell order.
@@ -88,43 +124,78 @@ impl NeighbourGrid {
         x: Vec3,
         mut f: impl FnMut(usize, Vec3, f32),
     ) {
+        let h2 = self.h * self.h;
+        let mut rows = Rows::default();
+        self.rows_around(self.cell_of(x), &mut rows);
+        for row in rows.iter() {
+            let run = row.start as usize..row.end as usize;
+            for (k, &xk) in sorted.iter().enumerate().take(run.end).skip(run.start) {
+                if row.holds(self.keys[k])
+                    && let Some((r, r2)) = within(x, xk, h2)
+                {
+                    f(k, r, r2);
+                }
+            }
+        }
+    }
+
+    /// The cell `x` falls in, clamped into the grid.
+    #[inline]
+    pub(crate) fn cell_of(&self, x: Vec3) -> [i64; 3] {
+        self.layout.cell_of(x)
+    }
+
+    /// The sorted cell key of sorted particle `k`: particles with equal keys share a cell.
+    #[inline]
+    pub(crate) fn key(&self, k: usize) -> u64 {
+        self.keys[k]
+    }
+
+    /// Whether cells share buckets: then a row's particles must be checked with [`Row::holds`].
+    pub(crate) fn is_folded(&self) -> bool {
+        let l = &self.layout;
+        (0..3).any(|a| l.cells[a] > 1 << l.shift[a])
+    }
+
+    /// Replaces `rows` with the runs of sorted particles in the 3 × 3 × 3 cells around `cell`
+    /// (clamped to the grid), row by row along x, in the order the lists keep: every particle
+    /// within `h` of a point in `cell` lies in one of them.
+    pub(crate) fn rows_around(&self, [cx, cy, cz]: [i64; 3], rows: &mut Rows) {
+        rows.len = 0;
         if self.keys.is_empty() {
             return;
         }
-        let h2 = self.h * self.h;
         let layout = &self.layout;
-        let [cx, cy, cz] = layout.cell_of(x);
         let x0 = (cx - 1).max(0);
         let x1 = (cx + 1).min(layout.cells[0] - 1);
         for z in (cz - 1).max(0)..=(cz + 1).min(layout.cells[2] - 1) {
             for y in (cy - 1).max(0)..=(cy + 1).min(layout.cells[1] - 1) {
                 let first = pack([x0, y, z]);
                 let span = (x1 - x0) as u64;
-                let mut visit = |range: std::ops::Range<usize>| {
-                    for k in range {
-                        if self.keys[k].wrapping_sub(first) <= span
-                            && let Some((r, r2)) = within(x, sorted[k], h2)
-                        {
-                            f(k, r, r2);
-                        }
+                let mut push = |b0: usize, b1: usize| {
+                    let (start, end) = (self.bucket_start[b0], self.bucket_start[b1 + 1]);
+                    if end > start {
+                        rows.rows[rows.len] = Row {
+                            start,
+                            end,
+                            first,
+                            span,
+                        };
+                        rows.len += 1;
                     }
                 };
                 let b0 = layout.bucket_of([x0, y, z]) as usize;
                 let b1 = layout.bucket_of([x1, y, z]) as usize;
                 if b1 >= b0 && b1 - b0 == (x1 - x0) as usize {
-                    visit(self.bucket_range(b0, b1));
+                    push(b0, b1);
                 } else {
                     for x in x0..=x1 {
                         let b = layout.bucket_of([x, y, z]) as usize;
-                        visit(self.bucket_range(b, b));
+                        push(b, b);
                     }
                 }
             }
         }
-    }
-
-    fn bucket_range(&self, first: usize, last: usize) -> std::ops::Range<usize> {
-        self.bucket_start[first] as usize..self.bucket_start[last + 1] as usize
     }
 
     fn counting_sort(&mut self, buckets: usize) {
@@ -144,10 +215,40 @@ impl NeighbourGrid {
             self.order[*slot as usize] = i as u32;
             *slot += 1;
         }
-        self.keys.clear();
-        let input_keys = &self.input_keys;
-        self.keys
-            .extend(self.order.iter().map(|&i| input_keys[i as usize]));
+    }
+}
+
+/// The rows around a cell: at most one per cell of the 3 × 3 × 3 block.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Rows {
+    rows: [Row; 27],
+    len: usize,
+}
+
+impl Rows {
+    /// The rows, in the lists' order.
+    #[inline]
+    pub fn iter(&self) -> impl Iterator<Item = &Row> {
+        self.rows[..self.len].iter()
+    }
+}
+
+/// A run of sorted particles that holds a row of cells along x; where the grid is folded it may
+/// hold other cells' particles too, which [`Row::holds`] tells apart.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Row {
+    /// The run `start..end` of sorted particles.
+    pub start: u32,
+    pub end: u32,
+    first: u64,
+    span: u64,
+}
+
+impl Row {
+    /// Whether a particle with cell key `key` lies in the row's cells.
+    #[inline]
+    pub fn holds(&self, key: u64) -> bool {
+        key.wrapping_sub(self.first) <= self.span
     }
 }
 
@@ -165,7 +266,8 @@ impl Layout {
     #[inline]
     fn cell_of(&self, p: Vec3) -> [i64; 3] {
         let c = (p - self.origin) * self.inv_h;
-        let axis = |v: f32, n: i64| (v.floor() as i64).clamp(0, n - 1);
+        // Truncation is the floor wherever the clamp keeps the value (v ≥ 0), and cheaper.
+        let axis = |v: f32, n: i64| (v as i64).clamp(0, n - 1);
         [
             axis(c.x, self.cells[0]),
             axis(c.y, self.cells[1]),

@@ -1,8 +1,10 @@
 //! Flat neighbour lists, built once per step from the grid and read by every pass of that step.
 
-use super::NeighbourGrid;
+use super::grid::{Coordinates, LANES};
+use super::{NeighbourGrid, Rows};
 use crate::math::Vec3;
 use rayon::prelude::*;
+use wide::f32x8;
 
 /// Particles per chunk: each chunk fills its own list, so building is a parallel gather.
 const CHUNK: usize = 256;
@@ -19,35 +21,31 @@ pub struct NeighbourLists {
 impl NeighbourLists {
     /// Builds the lists for `sorted` (the grid's particles in its order), reusing all storage.
     pub fn build(&mut self, grid: &NeighbourGrid, sorted: &[Vec3]) {
-        self.gather(grid, sorted, sorted, true);
+        self.gather(grid, sorted, true);
     }
 
     /// Builds, for every point of `queries`, the list of the grid's particles (`sorted`, in the
     /// grid's order) strictly within `h` of it: the boundary samples near each fluid particle.
-    pub fn build_between(&mut self, grid: &NeighbourGrid, sorted: &[Vec3], queries: &[Vec3]) {
-        self.gather(grid, sorted, queries, false);
+    pub fn build_between(&mut self, grid: &NeighbourGrid, queries: &[Vec3]) {
+        self.gather(grid, queries, false);
     }
 
-    fn gather(&mut self, grid: &NeighbourGrid, sorted: &[Vec3], queries: &[Vec3], skip_self: bool) {
+    fn gather(&mut self, grid: &NeighbourGrid, queries: &[Vec3], skip_self: bool) {
         self.ranges.resize(queries.len(), [0, 0]);
         self.chunks
             .resize_with(queries.len().div_ceil(CHUNK), Vec::new);
+        let scan = match (grid.is_folded(), skip_self) {
+            (false, false) => scan_chunk::<false, false>,
+            (false, true) => scan_chunk::<false, true>,
+            (true, false) => scan_chunk::<true, false>,
+            (true, true) => scan_chunk::<true, true>,
+        };
         self.ranges
             .par_chunks_mut(CHUNK)
             .zip(self.chunks.par_iter_mut())
             .enumerate()
             .for_each(|(c, (ranges, list))| {
-                list.clear();
-                for (local, range) in ranges.iter_mut().enumerate() {
-                    let i = c * CHUNK + local;
-                    let start = list.len() as u32;
-                    grid.for_each_neighbour(sorted, queries[i], |j, _, _| {
-                        if !(skip_self && j == i) {
-                            list.push(j as u32);
-                        }
-                    });
-                    *range = [start, list.len() as u32];
-                }
+                scan(grid, &queries[c * CHUNK..], c * CHUNK, ranges, list)
             });
     }
 
@@ -114,4 +112,69 @@ impl NeighbourLists {
 #[derive(Clone, Debug, Default)]
 pub struct PairValues<T> {
     chunks: Vec<Vec<T>>,
+}
+
+/// Lists the neighbours of `queries[k]` (the sorted particle `first + k` where the lists are
+/// of the grid's own particles) for every slot `k` of `ranges`, into `list`. Consecutive
+/// queries mostly share a cell, whose rows are found once; each row is a contiguous run whose
+/// distances are tested [`LANES`] at a time. `FOLDED`: rows may hold other cells' particles.
+fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool>(
+    grid: &NeighbourGrid,
+    queries: &[Vec3],
+    first: usize,
+    ranges: &mut [[u32; 2]],
+    list: &mut Vec<u32>,
+) {
+    let h2 = grid.cell_size() * grid.cell_size();
+    let c = grid.coordinates();
+    let mut rows = Rows::default();
+    let mut cell = None;
+    list.clear();
+    for (local, range) in ranges.iter_mut().enumerate() {
+        let (i, x) = (first + local, queries[local]);
+        let here = grid.cell_of(x);
+        if cell != Some(here) {
+            grid.rows_around(here, &mut rows);
+            cell = Some(here);
+        }
+        let start = list.len();
+        for row in rows.iter() {
+            let (start, end) = (row.start as usize, row.end as usize);
+            for base in (start..end).step_by(LANES) {
+                let mut mask = within_mask(x, h2, c, base);
+                if end - base < LANES {
+                    mask &= (1 << (end - base)) - 1;
+                }
+                if SKIP_SELF && (base..base + LANES).contains(&i) {
+                    mask &= !(1 << (i - base));
+                }
+                while mask != 0 {
+                    let k = base + mask.trailing_zeros() as usize;
+                    if !FOLDED || row.holds(grid.key(k)) {
+                        list.push(k as u32);
+                    }
+                    mask &= mask - 1;
+                }
+            }
+        }
+        *range = [start as u32, list.len() as u32];
+    }
+}
+
+/// Bit `l` set where sorted particle `base + l` lies strictly within `√h2` of `x`: the same
+/// test, with the same rounding, as [`super::within`] (`|x − x_k|²`, summed x, y, z in turn).
+/// The coordinates are padded past the last particle with points at infinity, never within.
+#[inline(always)]
+fn within_mask(x: Vec3, h2: f32, c: &Coordinates, base: usize) -> u32 {
+    let lanes = |axis: &[f32]| -> f32x8 {
+        let block: [f32; LANES] = axis[base..base + LANES]
+            .try_into()
+            .expect("padded by LANES");
+        f32x8::from_array(block)
+    };
+    let dx = f32x8::splat(x.x) - lanes(&c.x);
+    let dy = f32x8::splat(x.y) - lanes(&c.y);
+    let dz = f32x8::splat(x.z) - lanes(&c.z);
+    let r2 = dx * dx + dy * dy + dz * dz;
+    r2.simd_lt(f32x8::splat(h2)).to_bitmask()
 }

@@ -7,6 +7,7 @@ mod naive;
 
 pub use close::close_particles;
 pub use grid::NeighbourGrid;
+pub(crate) use grid::Rows;
 pub use lists::{NeighbourLists, PairValues};
 pub use naive::naive_neighbours;
 

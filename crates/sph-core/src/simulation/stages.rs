@@ -257,9 +257,17 @@ impl Simulation {
 
     fn check_finite(&self) -> Result<()> {
         let ws = &self.ws;
+        // By chunks: a search that may stop at any element splits too finely to pay off.
         let bad = |values: &[Vec3]| {
             use rayon::prelude::*;
-            values.par_iter().position_first(|v| !v.is_finite())
+            const CHUNK: usize = 4096;
+            let chunk = values
+                .par_chunks(CHUNK)
+                .position_first(|c| c.iter().any(|v| !v.is_finite()))?;
+            let first = values[chunk * CHUNK..]
+                .iter()
+                .position(|v| !v.is_finite())?;
+            Some(chunk * CHUNK + first)
         };
         for (quantity, values) in [
             ("position", &ws.next_positions),

@@ -14,7 +14,7 @@ use crate::forces::{
     Interaction, Muller2003Viscosity, SurfaceTension, SurfaceTensionModel, artificial_viscosity,
     monaghan_pi,
 };
-use crate::kernel::Kernels;
+use crate::kernel::{Kernels, PairKernel, WithKernel};
 use crate::math::{Pose, Vec3};
 use crate::neighbour::NeighbourLists;
 use crate::state_equation::{Monaghan1992Force, Muller2003Force, PressureForce};
@@ -30,20 +30,49 @@ pub fn densities(
     boundary: Option<BoundaryView>,
     out: &mut [f32],
 ) {
-    let w = k.density;
-    let w0 = w.value_r2(0.0);
-    out.par_iter_mut().enumerate().for_each(|(i, rho)| {
-        let xi = x[i];
-        let sum: f32 = lists
-            .of(i)
-            .iter()
-            .map(|&j| w.value_r2((xi - x[j as usize]).length_squared()))
-            .sum();
-        let walls = boundary
-            .as_ref()
-            .map_or(0.0, |b| akinci2012::density(b, i, xi, &w));
-        *rho = mass * (w0 + sum) + walls;
+    k.density.dispatch(DensityPass {
+        lists,
+        x,
+        mass,
+        boundary,
+        out,
     });
+}
+
+/// The density pass, compiled for each kernel.
+struct DensityPass<'a, 'b> {
+    lists: &'a NeighbourLists,
+    x: &'a [Vec3],
+    mass: f32,
+    boundary: Option<BoundaryView<'a>>,
+    out: &'b mut [f32],
+}
+
+impl WithKernel for DensityPass<'_, '_> {
+    type Output = ();
+
+    fn run<K: PairKernel>(self, w: K) {
+        let Self {
+            lists,
+            x,
+            mass,
+            boundary,
+            out,
+        } = self;
+        let w0 = w.value_r2(0.0);
+        out.par_iter_mut().enumerate().for_each(|(i, rho)| {
+            let xi = x[i];
+            let sum: f32 = lists
+                .of(i)
+                .iter()
+                .map(|&j| w.value_r2((xi - x[j as usize]).length_squared()))
+                .sum();
+            let walls = boundary
+                .as_ref()
+                .map_or(0.0, |b| akinci2012::density(b, i, xi, &w));
+            *rho = mass * (w0 + sum) + walls;
+        });
+    }
 }
 
 /// Pressure from density by the state equation (DFSPH, which has none, never calls this).
@@ -111,21 +140,50 @@ fn with_pressure<P: PressureTerm>(input: &ForceInputs, out: &mut [Vec3]) {
 
 fn with_viscosity<P: PressureTerm, V: ViscosityTerm>(input: &ForceInputs, out: &mut [Vec3]) {
     match input.surface_tension.map(|s| s.model) {
-        None => accelerations_with::<P, V, Off>(input, out),
+        None => with_kernel::<P, V, Off>(input, out),
         Some(SurfaceTensionModel::Muller2003) => {
-            accelerations_with::<P, V, Muller2003ColourField>(input, out)
+            with_kernel::<P, V, Muller2003ColourField>(input, out)
         }
-        Some(SurfaceTensionModel::Akinci2013) => accelerations_with::<P, V, Akinci2013>(input, out),
+        Some(SurfaceTensionModel::Akinci2013) => with_kernel::<P, V, Akinci2013>(input, out),
     }
 }
 
-/// The pass for one choice of terms: each neighbour pair offered to every term in turn, then
-/// the walls.
-fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm>(
+fn with_kernel<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm>(
     input: &ForceInputs,
     out: &mut [Vec3],
 ) {
-    let c = constants(input);
+    input.kernels.density.dispatch(AccelerationPass::<P, V, S> {
+        input,
+        out,
+        terms: std::marker::PhantomData,
+    });
+}
+
+/// The acceleration pass for one choice of terms, compiled for each kernel.
+struct AccelerationPass<'a, 'b, P, V, S> {
+    input: &'a ForceInputs<'a>,
+    out: &'b mut [Vec3],
+    terms: std::marker::PhantomData<(P, V, S)>,
+}
+
+impl<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm> WithKernel
+    for AccelerationPass<'_, '_, P, V, S>
+{
+    type Output = ();
+
+    fn run<K: PairKernel>(self, w: K) {
+        accelerations_with::<P, V, S, K>(self.input, w, self.out);
+    }
+}
+
+/// The pass for one choice of terms and kernel: each neighbour pair offered to every term in
+/// turn, then the walls.
+fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm, K: PairKernel>(
+    input: &ForceInputs,
+    w: K,
+    out: &mut [Vec3],
+) {
+    let c = constants(input, w);
     let k = &input.kernels;
     let h2 = k.density.support() * k.density.support();
     out.par_iter_mut().enumerate().for_each(|(i, a)| {
@@ -161,7 +219,7 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm>(
             P::pair(&c, &own, &n, &mut sums);
             V::pair(&c, &own, &n, &mut sums);
             if let Some(alpha_c_h) = input.artificial {
-                artificial_viscosity::pair(alpha_c_h, h2, &k.density, c.mass, &own, &n, &mut sums);
+                artificial_viscosity::pair(alpha_c_h, h2, &w, c.mass, &own, &n, &mut sums);
             }
             S::pair(&c, &own, &n, &mut surface);
         }
@@ -170,7 +228,7 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm>(
             // The walls damp impacts too: else a particle that reaches a dry floor bounces off.
             if let Some(alpha_c_h) = input.artificial {
                 let pi = |r, r2, vb| monaghan_pi(alpha_c_h, r, r2, v - vb, rho, h2);
-                akinci2012::friction(b, i, x, &k.density, &mut sums.acceleration, pi);
+                akinci2012::friction(b, i, x, &w, &mut sums.acceleration, pi);
             }
         }
         let cohesion = S::finish(&c, surface, &mut sums);
@@ -179,7 +237,7 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm>(
     });
 }
 
-fn constants<'a>(input: &ForceInputs<'a>) -> Constants<'a> {
+fn constants<'a, K: PairKernel>(input: &ForceInputs<'a>, density: K) -> Constants<'a, K> {
     let tension = input
         .surface_tension
         .unwrap_or(SurfaceTension::muller2003(0.0, 0.0));
@@ -190,6 +248,7 @@ fn constants<'a>(input: &ForceInputs<'a>) -> Constants<'a> {
         .gamma(tension.sigma, input.rest_density);
     Constants {
         kernels: input.kernels,
+        density,
         mass: input.mass,
         mu_mass: input.mu * input.mass,
         rest_density: input.rest_density,

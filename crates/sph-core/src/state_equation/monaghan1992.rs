@@ -3,20 +3,21 @@
 
 use crate::boundary::{BoundaryView, akinci2012};
 use crate::forces::terms::{Constants, Neighbour, Own, PressureTerm, Sums};
+use crate::kernel::PairKernel;
 
 /// The pressure term with the density kernel's gradient: an acceleration.
 pub(crate) struct Monaghan1992Force;
 
 impl PressureTerm for Monaghan1992Force {
     #[inline(always)]
-    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums) {
-        let grad = c.kernels.density.gradient_r2(n.r, n.r2);
+    fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums) {
+        let grad = c.density.gradient_d(n.r, n.r2, n.d);
         sums.acceleration += grad * (-c.mass * (own.p_over_rho2 + n.p / (n.rho * n.rho)));
     }
 
     #[inline(always)]
-    fn walls(c: &Constants, own: &Own, b: &BoundaryView, sums: &mut Sums) {
-        let w = &c.kernels.density;
+    fn walls<K: PairKernel>(c: &Constants<'_, K>, own: &Own, b: &BoundaryView, sums: &mut Sums) {
+        let w = &c.density;
         sums.acceleration +=
             akinci2012::pressure_push(b, own.i, own.x, own.p_over_rho2, |r, r2| {
                 w.gradient_r2(r, r2)

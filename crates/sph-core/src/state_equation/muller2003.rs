@@ -3,6 +3,7 @@
 
 use crate::boundary::{BoundaryView, akinci2012};
 use crate::forces::terms::{Constants, Neighbour, Own, PressureTerm, Sums};
+use crate::kernel::PairKernel;
 use serde::{Deserialize, Serialize};
 
 /// `p = k(ρ − ρ₀)` (Müller et al. 2003, eq. 12, Desbrun's offset form), clamped at zero
@@ -61,7 +62,7 @@ pub(crate) struct Muller2003Force;
 
 impl PressureTerm for Muller2003Force {
     #[inline(always)]
-    fn pair(c: &Constants, own: &Own, n: &Neighbour, sums: &mut Sums) {
+    fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums) {
         let grad_spiky = c.kernels.spiky.gradient_at(n.r, n.d);
         sums.force += grad_spiky * (-c.mass * (own.p + n.p) / (2.0 * n.rho));
     }
@@ -69,7 +70,7 @@ impl PressureTerm for Muller2003Force {
     /// The walls push with the gradient the fluid pushes with: the spiky one (with the density
     /// kernel's, a tank at rest gained energy for ever: 0.66 J in 1 s of 8,000 particles).
     #[inline(always)]
-    fn walls(c: &Constants, own: &Own, b: &BoundaryView, sums: &mut Sums) {
+    fn walls<K: PairKernel>(c: &Constants<'_, K>, own: &Own, b: &BoundaryView, sums: &mut Sums) {
         let spiky = &c.kernels.spiky;
         sums.acceleration +=
             akinci2012::pressure_push(b, own.i, own.x, own.p_over_rho2, |r, r2| {

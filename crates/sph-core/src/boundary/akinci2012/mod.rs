@@ -22,7 +22,7 @@ pub(crate) use particles::BoundaryParticles;
 pub(crate) use samples::BoundarySamples;
 pub use samples::{SAMPLE_FRACTION, sample_surface, wall_offset};
 
-use crate::kernel::DensityKernel;
+use crate::kernel::{DensityKernel, PairKernel};
 use crate::math::Vec3;
 use crate::neighbour::NeighbourLists;
 
@@ -54,7 +54,7 @@ impl BoundaryView<'_> {
 /// The walls' share of fluid particle `i`'s density, `Σ_b Ψ_b W(x_i − x_b)` (kg/m³;
 /// Akinci et al. 2012, eq. 6).
 #[inline]
-pub(crate) fn density(b: &BoundaryView, i: usize, xi: Vec3, w: &DensityKernel) -> f32 {
+pub(crate) fn density(b: &BoundaryView, i: usize, xi: Vec3, w: &impl PairKernel) -> f32 {
     let mut walls = 0.0;
     b.for_each_near(i, xi, |s, _, r2| walls += b.psi[s] * w.value_r2(r2));
     walls
@@ -84,7 +84,7 @@ pub(crate) fn friction(
     b: &BoundaryView,
     i: usize,
     xi: Vec3,
-    w: &DensityKernel,
+    w: &impl PairKernel,
     acceleration: &mut Vec3,
     pi: impl Fn(Vec3, f32, Vec3) -> f32,
 ) {

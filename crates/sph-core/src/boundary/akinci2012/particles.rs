@@ -69,7 +69,7 @@ impl BoundaryParticles {
             );
             self.placed_at = Some(poses);
         }
-        self.lists.build_between(&self.grid, &self.positions, fluid);
+        self.lists.build_between(&self.grid, fluid);
     }
 
     /// The force (N) the fluid's pressure exerts on each of `count` colliders through the samples:

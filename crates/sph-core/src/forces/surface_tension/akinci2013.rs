@@ -4,6 +4,7 @@
 //! scaled by `2ρ₀/(ρ_i + ρ_j)` (eq. 1 and 4–6).
 
 use crate::forces::terms::{Constants, Neighbour, Own, Sums, SurfaceTerm};
+use crate::kernel::PairKernel;
 use crate::kernel::{Kernel, Kernels};
 use crate::math::Vec3;
 use crate::neighbour::NeighbourLists;
@@ -42,12 +43,17 @@ impl SurfaceTerm for Akinci2013 {
     type Sum = Vec3;
 
     #[inline(always)]
-    fn start(_: &Constants, _: &Own) -> Vec3 {
+    fn start<K: PairKernel>(_: &Constants<'_, K>, _: &Own) -> Vec3 {
         Vec3::ZERO
     }
 
     #[inline(always)]
-    fn pair(c: &Constants, own: &Own, n: &Neighbour, acceleration: &mut Vec3) {
+    fn pair<K: PairKernel>(
+        c: &Constants<'_, K>,
+        own: &Own,
+        n: &Neighbour,
+        acceleration: &mut Vec3,
+    ) {
         let correction = 2.0 * c.rest_density / (own.rho + n.rho);
         let cohesion = if n.d > 0.0 {
             n.r * (-c.gamma_m * c.kernels.cohesion.value(n.d) / n.d)
@@ -59,7 +65,7 @@ impl SurfaceTerm for Akinci2013 {
     }
 
     #[inline(always)]
-    fn finish(_: &Constants, acceleration: Vec3, _: &mut Sums) -> Vec3 {
+    fn finish<K: PairKernel>(_: &Constants<'_, K>, acceleration: Vec3, _: &mut Sums) -> Vec3 {
         acceleration
     }
 }

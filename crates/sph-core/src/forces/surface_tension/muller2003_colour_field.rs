@@ -4,6 +4,7 @@
 
 use super::SurfaceTension;
 use crate::forces::terms::{Constants, Neighbour, Own, Sums, SurfaceTerm};
+use crate::kernel::PairKernel;
 use crate::math::Vec3;
 
 /// The colour field's gradient and Laplacian at one particle, summed over its neighbours.
@@ -41,7 +42,7 @@ impl SurfaceTerm for Muller2003ColourField {
     type Sum = ColourField;
 
     #[inline(always)]
-    fn start(c: &Constants, own: &Own) -> ColourField {
+    fn start<K: PairKernel>(c: &Constants<'_, K>, own: &Own) -> ColourField {
         let mut colour = ColourField::default();
         colour.add(
             c.mass / own.rho,
@@ -52,7 +53,7 @@ impl SurfaceTerm for Muller2003ColourField {
     }
 
     #[inline(always)]
-    fn pair(c: &Constants, _: &Own, n: &Neighbour, colour: &mut ColourField) {
+    fn pair<K: PairKernel>(c: &Constants<'_, K>, _: &Own, n: &Neighbour, colour: &mut ColourField) {
         let poly6 = &c.kernels.poly6;
         colour.add(
             c.mass / n.rho,
@@ -62,7 +63,7 @@ impl SurfaceTerm for Muller2003ColourField {
     }
 
     #[inline(always)]
-    fn finish(c: &Constants, colour: ColourField, sums: &mut Sums) -> Vec3 {
+    fn finish<K: PairKernel>(c: &Constants<'_, K>, colour: ColourField, sums: &mut Sums) -> Vec3 {
         sums.force += colour.force(&c.tension);
         Vec3::ZERO
     }
