@@ -1,6 +1,6 @@
-//! Step throughput on seeded dam breaks: grid rebuild, density pass, force pass and full step,
-//! with and without surface tension. `SPH_BENCH_SIZES=10000,50000` picks the sizes (default
-//! 10k, 50k and 200k particles).
+//! Step throughput on seeded dam breaks: grid sort, neighbour lists, density pass, force pass
+//! and full step, with and without surface tension. `SPH_BENCH_SIZES=10000,50000` picks the
+//! sizes (default 10k, 50k and 200k particles).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use sph_core::constants::WATER_SURFACE_TENSION;
@@ -52,15 +52,14 @@ fn phases(c: &mut Criterion) {
         let mut grid = NeighbourGrid::new(r.support_radius);
         let mut lists = NeighbourLists::default();
         group.throughput(Throughput::Elements(x.len() as u64));
-        group.bench_function(BenchmarkId::new("grid_rebuild", n), |b| {
-            b.iter(|| {
-                grid.rebuild(&x);
-                lists.build(&grid, &x);
-            })
+        group.bench_function(BenchmarkId::new("grid_sort", n), |b| {
+            b.iter(|| grid.rebuild(&x))
         });
         // Storage is already in cell order after a step, so the sorted arrays are the stored ones.
         grid.rebuild(&x);
-        lists.build(&grid, &x);
+        group.bench_function(BenchmarkId::new("neighbour_lists", n), |b| {
+            b.iter(|| lists.build(&grid, &x))
+        });
         let kernels = Kernels::new(r.support_radius, r.kernel);
         let mut rho = vec![0.0; x.len()];
         group.bench_function(BenchmarkId::new("density", n), |b| {
