@@ -25,7 +25,6 @@ pub struct NeighbourGrid {
     order: Vec<u32>,
     coordinates: Coordinates,
     input_buckets: Vec<u32>,
-    cursor: Vec<u32>,
 }
 
 /// Candidates the lists test at once: a row's coordinates are read this many at a time, so
@@ -198,23 +197,27 @@ impl NeighbourGrid {
         }
     }
 
+    /// A stable counting sort by bucket into [`NeighbourGrid::order`]. Each bucket's start is
+    /// advanced as it fills, to its end (the next bucket's start), then shifted back: no cursor
+    /// array.
     fn counting_sort(&mut self, buckets: usize) {
-        self.bucket_start.clear();
-        self.bucket_start.resize(buckets + 1, 0);
+        let starts = &mut self.bucket_start;
+        starts.clear();
+        starts.resize(buckets + 1, 0);
         for &b in &self.input_buckets {
-            self.bucket_start[b as usize + 1] += 1;
+            starts[b as usize + 1] += 1;
         }
         for b in 0..buckets {
-            self.bucket_start[b + 1] += self.bucket_start[b];
+            starts[b + 1] += starts[b];
         }
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.bucket_start[..buckets]);
         self.order.resize(self.input_buckets.len(), 0);
         for (i, &b) in self.input_buckets.iter().enumerate() {
-            let slot = &mut self.cursor[b as usize];
+            let slot = &mut starts[b as usize];
             self.order[*slot as usize] = i as u32;
             *slot += 1;
         }
+        starts.copy_within(0..buckets, 1);
+        starts[0] = 0;
     }
 }
 
