@@ -79,27 +79,35 @@ impl NeighbourGrid {
         self.gather_sorted(positions);
     }
 
-    /// The keys and coordinates of the particles in sorted order.
+    /// The coordinates of the particles in sorted order, and their cell keys where the grid is
+    /// folded (a dense grid's buckets are its cells: no key is ever read).
     fn gather_sorted(&mut self, positions: &[Vec3]) {
         let n = positions.len();
         let c = &mut self.coordinates;
+        // One resize to the padded length: growing to `n` first and then past it would double
+        // the capacity.
         for axis in [&mut c.x, &mut c.y, &mut c.z] {
-            axis.resize(n, 0.0);
+            axis.clear();
             axis.resize(n + LANES, f32::INFINITY);
         }
-        self.keys.resize(n, 0);
-        let layout = self.layout;
-        self.keys
+        c.x[..n]
             .par_iter_mut()
-            .zip(c.x[..n].par_iter_mut())
             .zip(c.y[..n].par_iter_mut())
             .zip(c.z[..n].par_iter_mut())
             .zip(self.order.par_iter())
-            .for_each(|((((key, x), y), z), &i)| {
+            .for_each(|(((x, y), z), &i)| {
                 let p = positions[i as usize];
-                *key = pack(layout.cell_of(p));
                 (*x, *y, *z) = (p.x, p.y, p.z);
             });
+        self.keys.clear();
+        if self.is_folded() {
+            let layout = self.layout;
+            self.keys.resize(n, 0);
+            self.keys
+                .par_iter_mut()
+                .zip(self.order.par_iter())
+                .for_each(|(key, &i)| *key = pack(layout.cell_of(positions[i as usize])));
+        }
     }
 
     /// The sorted particles' coordinates.
@@ -129,7 +137,7 @@ impl NeighbourGrid {
         for row in rows.iter() {
             let run = row.start as usize..row.end as usize;
             for (k, &xk) in sorted.iter().enumerate().take(run.end).skip(run.start) {
-                if row.holds(self.keys[k])
+                if (self.keys.is_empty() || row.holds(self.keys[k]))
                     && let Some((r, r2)) = within(x, xk, h2)
                 {
                     f(k, r, r2);
@@ -144,7 +152,8 @@ impl NeighbourGrid {
         self.layout.cell_of(x)
     }
 
-    /// The sorted cell key of sorted particle `k`: particles with equal keys share a cell.
+    /// The sorted cell key of sorted particle `k` in a folded grid: particles with equal keys
+    /// share a cell.
     #[inline]
     pub(crate) fn key(&self, k: usize) -> u64 {
         self.keys[k]
@@ -161,7 +170,7 @@ impl NeighbourGrid {
     /// within `h` of a point in `cell` lies in one of them.
     pub(crate) fn rows_around(&self, [cx, cy, cz]: [i64; 3], rows: &mut Rows) {
         rows.len = 0;
-        if self.keys.is_empty() {
+        if self.order.is_empty() {
             return;
         }
         let layout = &self.layout;
