@@ -63,35 +63,28 @@ impl PairKernel for Poly6 {
     }
 }
 
-impl PairKernel for CubicSpline {
-    #[inline]
-    fn value_r2(&self, r2: f32) -> f32 {
-        self.value(r2.sqrt())
-    }
-    #[inline]
-    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
-        self.gradient(r)
-    }
-    #[inline]
-    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
-        self.gradient_at(r, d)
-    }
+/// The kernels written in the distance `r`: a square root per pair, and the gradient from the
+/// distance where the pass has it.
+macro_rules! radial_pair_kernel {
+    ($($kernel:ty),*) => {$(
+        impl PairKernel for $kernel {
+            #[inline]
+            fn value_r2(&self, r2: f32) -> f32 {
+                self.value(r2.sqrt())
+            }
+            #[inline]
+            fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
+                self.gradient(r)
+            }
+            #[inline]
+            fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
+                self.gradient_at(r, d)
+            }
+        }
+    )*};
 }
 
-impl PairKernel for WendlandC2 {
-    #[inline]
-    fn value_r2(&self, r2: f32) -> f32 {
-        self.value(r2.sqrt())
-    }
-    #[inline]
-    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
-        self.gradient(r)
-    }
-    #[inline]
-    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
-        self.gradient_at(r, d)
-    }
-}
+radial_pair_kernel!(CubicSpline, WendlandC2);
 
 impl PairKernel for DensityKernel {
     #[inline]
