@@ -67,6 +67,8 @@ fn phases(c: &mut Criterion) {
         });
         let mut p = vec![0.0; x.len()];
         passes::pressures(&sim.scene().pressure, r.rest_density, &rho, &mut p);
+        let mut p_over_rho2 = vec![0.0; x.len()];
+        passes::pressures_over_density2(&p, &rho, &mut p_over_rho2);
         let mut acc = vec![Vec3::ZERO; x.len()];
         for (name, tension) in [
             ("forces", None),
@@ -81,6 +83,7 @@ fn phases(c: &mut Criterion) {
                 velocities: &v,
                 densities: &rho,
                 pressures: &p,
+                p_over_rho2: &p_over_rho2,
                 kernels,
                 pressure_force: Some(sim.scene().pressure_force),
                 boundary: None,

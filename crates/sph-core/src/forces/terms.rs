@@ -33,10 +33,11 @@ pub(crate) struct Neighbour {
     pub r: Vec3,
     pub r2: f32,
     pub d: f32,
-    /// `j`'s velocity (m/s), pressure (Pa) and density (kg/m³).
+    /// `j`'s velocity (m/s), pressure (Pa), density (kg/m³) and `p/ρ²` (m⁵/(kg s²)).
     pub v: Vec3,
     pub p: f32,
     pub rho: f32,
+    pub p_over_rho2: f32,
 }
 
 /// What a particle's terms add into. Each term adds into its own sum, always in the same order:

@@ -79,12 +79,15 @@ impl Stages for Simulation {
                 &mut ws.normals,
             );
         }
+        ws.p_over_rho2.resize(ws.positions.len(), 0.0);
+        passes::pressures_over_density2(&ws.pressures, &ws.densities, &mut ws.p_over_rho2);
         let input = ForceInputs {
             lists: &ws.lists,
             positions: &ws.positions,
             velocities: &ws.velocities,
             densities: &ws.densities,
             pressures: &ws.pressures,
+            p_over_rho2: &ws.p_over_rho2,
             kernels: self.kernels,
             pressure_force: pressure,
             boundary: self.boundary_particles.as_ref().map(|b| b.view()),

@@ -16,6 +16,8 @@ pub(crate) struct Workspace {
     pub ids: Vec<u32>,
     pub densities: Vec<f32>,
     pub pressures: Vec<f32>,
+    /// `p/ρ²`, for the pressure term of the acceleration pass.
+    pub p_over_rho2: Vec<f32>,
     pub accelerations: Vec<Vec3>,
     /// Akinci's surface normals, when that surface tension is on.
     pub normals: Vec<Vec3>,

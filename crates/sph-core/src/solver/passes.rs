@@ -82,6 +82,13 @@ pub fn pressures(model: &PressureModel, rho0: f32, rho: &[f32], out: &mut [f32])
         .for_each(|(p, &r)| *p = model.pressure(r, rho0).unwrap_or(0.0));
 }
 
+/// `p/ρ²` of every particle (m⁵/(kg s²)), which Monaghan's pressure term reads once per pair.
+pub fn pressures_over_density2(p: &[f32], rho: &[f32], out: &mut [f32]) {
+    out.par_iter_mut()
+        .zip(p.par_iter().zip(rho.par_iter()))
+        .for_each(|(o, (&p, &rho))| *o = p / (rho * rho));
+}
+
 /// What the acceleration pass reads.
 pub struct ForceInputs<'a> {
     /// Neighbour lists of the sorted particles.
@@ -94,6 +101,8 @@ pub struct ForceInputs<'a> {
     pub densities: &'a [f32],
     /// Pressures, Pa.
     pub pressures: &'a [f32],
+    /// `p/ρ²` of every particle, m⁵/(kg s²) ([`pressures_over_density2`]).
+    pub p_over_rho2: &'a [f32],
     /// The kernels for the support radius.
     pub kernels: Kernels,
     /// The pressure force's discretisation; `None` leaves pressure out (DFSPH applies it in
@@ -215,6 +224,7 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm, K: Pair
                 v: input.velocities[j],
                 p: input.pressures[j],
                 rho: input.densities[j],
+                p_over_rho2: input.p_over_rho2[j],
             };
             P::pair(&c, &own, &n, &mut sums);
             V::pair(&c, &own, &n, &mut sums);

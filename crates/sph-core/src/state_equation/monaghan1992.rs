@@ -12,7 +12,7 @@ impl PressureTerm for Monaghan1992Force {
     #[inline(always)]
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums) {
         let grad = c.density.gradient_d(n.r, n.r2, n.d);
-        sums.acceleration += grad * (-c.mass * (own.p_over_rho2 + n.p / (n.rho * n.rho)));
+        sums.acceleration += grad * (-c.mass * (own.p_over_rho2 + n.p_over_rho2));
     }
 
     #[inline(always)]
