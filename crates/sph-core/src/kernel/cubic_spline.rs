@@ -8,21 +8,27 @@ use std::f32::consts::PI;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CubicSpline {
     h: f32,
+    /// `1/h`, and the derivative's `k/h`: a pair's evaluation divides only by its distance.
+    inv_h: f32,
     coefficient: f32,
+    derivative_coefficient: f32,
 }
 
 impl CubicSpline {
     /// The kernel for support radius `h` (metres, positive).
     pub fn new(h: f32) -> Self {
+        let coefficient = 8.0 / (PI * h.powi(3));
         Self {
             h,
-            coefficient: 8.0 / (PI * h.powi(3)),
+            inv_h: 1.0 / h,
+            coefficient,
+            derivative_coefficient: coefficient / h,
         }
     }
 
     /// `dW/dr` at `q = r/h`.
     fn derivative(&self, q: f32) -> f32 {
-        let k = self.coefficient / self.h;
+        let k = self.derivative_coefficient;
         if q <= 0.5 {
             k * (18.0 * q * q - 12.0 * q)
         } else if q < 1.0 {
@@ -39,7 +45,7 @@ impl Kernel for CubicSpline {
     }
 
     fn value(&self, r: f32) -> f32 {
-        let q = r / self.h;
+        let q = r * self.inv_h;
         if q <= 0.5 {
             self.coefficient * (6.0 * (q * q * q - q * q) + 1.0)
         } else if q < 1.0 {
@@ -56,7 +62,7 @@ impl Kernel for CubicSpline {
 
     /// `W'' + 2W'/r`: `k(72q − 36)/h²` inside `q ≤ ½`, `12k(1 − q)(2q − 1)/(q h²)` beyond.
     fn laplacian(&self, r: f32) -> f32 {
-        let q = r / self.h;
+        let q = r * self.inv_h;
         let k = self.coefficient / (self.h * self.h);
         if q <= 0.5 {
             k * (72.0 * q - 36.0)
@@ -75,6 +81,6 @@ impl CubicSpline {
         if d <= COINCIDENT * self.h {
             return Vec3::ZERO;
         }
-        r * (self.derivative(d / self.h) / d)
+        r * (self.derivative(d * self.inv_h) / d)
     }
 }

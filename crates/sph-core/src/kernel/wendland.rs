@@ -9,15 +9,21 @@ use std::f32::consts::PI;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WendlandC2 {
     h: f32,
+    /// `1/h`, and the gradient's `−20k/h²`: a pair's evaluation multiplies, never divides.
+    inv_h: f32,
     coefficient: f32,
+    gradient_coefficient: f32,
 }
 
 impl WendlandC2 {
     /// The kernel for support radius `h` (metres, positive).
     pub fn new(h: f32) -> Self {
+        let coefficient = 21.0 / (2.0 * PI * h.powi(3));
         Self {
             h,
-            coefficient: 21.0 / (2.0 * PI * h.powi(3)),
+            inv_h: 1.0 / h,
+            coefficient,
+            gradient_coefficient: -20.0 * coefficient / (h * h),
         }
     }
 }
@@ -28,7 +34,7 @@ impl Kernel for WendlandC2 {
     }
 
     fn value(&self, r: f32) -> f32 {
-        let q = r / self.h;
+        let q = r * self.inv_h;
         if q >= 1.0 {
             return 0.0;
         }
@@ -43,7 +49,7 @@ impl Kernel for WendlandC2 {
 
     /// `W'' + 2W'/r = −60k (1 − q)² (1 − 2q) / h²`.
     fn laplacian(&self, r: f32) -> f32 {
-        let q = r / self.h;
+        let q = r * self.inv_h;
         if q >= 1.0 {
             return 0.0;
         }
@@ -56,11 +62,11 @@ impl WendlandC2 {
     /// [`Kernel::gradient`] for an offset `r` whose length `d = |r|` (m) is known already.
     #[inline]
     pub fn gradient_at(&self, r: Vec3, d: f32) -> Vec3 {
-        let q = d / self.h;
+        let q = d * self.inv_h;
         if q >= 1.0 || q <= COINCIDENT {
             return Vec3::ZERO;
         }
         let u = 1.0 - q;
-        r * (-20.0 * self.coefficient * u * u * u / (self.h * self.h))
+        r * (self.gradient_coefficient * u * u * u)
     }
 }
