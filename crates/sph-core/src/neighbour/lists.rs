@@ -24,8 +24,8 @@ impl NeighbourLists {
         self.gather(grid, sorted, true);
     }
 
-    /// Builds, for every point of `queries`, the list of the grid's particles (`sorted`, in the
-    /// grid's order) strictly within `h` of it: the boundary samples near each fluid particle.
+    /// Builds, for every point of `queries`, the list of the grid's particles (sorted indices, in
+    /// the grid's order) strictly within `h` of it: the boundary samples near each fluid particle.
     pub fn build_between(&mut self, grid: &NeighbourGrid, queries: &[Vec3]) {
         self.gather(grid, queries, false);
     }

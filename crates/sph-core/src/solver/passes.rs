@@ -208,7 +208,7 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm, K: Pair
             v,
             p,
             rho,
-            p_over_rho2: p / (rho * rho),
+            p_over_rho2: input.p_over_rho2[i],
         };
         let mut sums = Sums::default();
         let mut surface = S::start(&c, &own);
