@@ -63,22 +63,42 @@ impl NeighbourLists {
         out: &mut PairValues<T>,
         f: impl Fn(usize, usize) -> T + Sync,
     ) {
+        let mut none = vec![(); self.len()];
+        self.fill_pairs_then(out, &mut none, f, |_, _, _| {});
+    }
+
+    /// [`NeighbourLists::fill_pairs`], and in the same pass, once particle `i`'s values are
+    /// filled, `then(i, its values, &mut per_particle[i])`: a per-particle result of the pair
+    /// values is made while they are still in cache.
+    ///
+    /// # Panics
+    /// If `per_particle` does not hold one slot per particle of the lists.
+    pub fn fill_pairs_then<T: Copy + Default + Send, U: Send>(
+        &self,
+        out: &mut PairValues<T>,
+        per_particle: &mut [U],
+        f: impl Fn(usize, usize) -> T + Sync,
+        then: impl Fn(usize, &[T], &mut U) + Sync,
+    ) {
+        assert_eq!(per_particle.len(), self.len(), "one slot per particle");
         out.chunks.resize_with(self.chunks.len(), Vec::new);
         out.chunks
             .par_iter_mut()
             .zip(self.chunks.par_iter())
+            .zip(per_particle.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(c, (values, list))| {
+            .for_each(|(c, ((values, list), slots))| {
                 values.clear();
-                let first = c * CHUNK;
-                let last = (first + CHUNK).min(self.ranges.len());
-                for i in first..last {
+                for (k, slot) in slots.iter_mut().enumerate() {
+                    let i = c * CHUNK + k;
                     let [start, end] = self.ranges[i];
+                    let first = values.len();
                     values.extend(
                         list[start as usize..end as usize]
                             .iter()
                             .map(|&j| f(i, j as usize)),
                     );
+                    then(i, &values[first..], slot);
                 }
             });
     }

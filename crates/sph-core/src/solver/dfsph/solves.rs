@@ -88,12 +88,19 @@ impl<'a> SolverInputs<'a> {
 pub(crate) struct Geometry {
     /// `m ∇W_ij` for every neighbour pair, 1/m·kg/m³: the solves read them every iteration.
     pub gradients: PairValues<Vec3>,
+    /// Each particle's walls and factor.
+    pub particles: Vec<ParticleGeometry>,
+}
+
+/// One particle's share of [`Geometry`], kept together: the passes that read one read all.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct ParticleGeometry {
     /// `Σ_b Ψ_b ∇W_ib`, kg/m⁴: the walls' share of the gradient sum.
-    pub wall_gradient: Vec<Vec3>,
+    pub wall_gradient: Vec3,
     /// `Σ_b Ψ_b v_b·∇W_ib`, kg/(m³ s): the moving walls' share of `Dρ/Dt`.
-    pub wall_rate: Vec<f32>,
+    pub wall_rate: f32,
     /// `1/(|Σ m∇W|² + Σ |m∇W|²)`, m⁸/kg².
-    pub factor: Vec<f32>,
+    pub factor: f32,
 }
 
 /// Per-particle arrays of the solves, reused between steps.
@@ -104,6 +111,8 @@ pub(crate) struct Scratch {
     pub beta: Vec<f32>,
     /// This iteration's velocity-correction coefficients `κ`.
     pub kappa: Vec<f32>,
+    /// This iteration's increment of `β`.
+    pub increment: Vec<f32>,
     /// The divergence solve's `κ` summed over its iterations: it acted as the pressure
     /// `κ ρ²/Δt` over the step that follows.
     pub divergence_kappa: Vec<f32>,
@@ -118,16 +127,15 @@ impl Scratch {
     pub fn resize(&mut self, n: usize) {
         let g = &mut self.geometry;
         for v in [
-            &mut g.wall_rate,
-            &mut g.factor,
             &mut self.beta,
             &mut self.kappa,
+            &mut self.increment,
             &mut self.divergence_kappa,
             &mut self.rate,
         ] {
             v.resize(n, 0.0);
         }
-        g.wall_gradient.resize(n, Vec3::ZERO);
+        g.particles.resize(n, ParticleGeometry::default());
     }
 }
 
@@ -135,66 +143,83 @@ impl Scratch {
 /// particle (Bender & Koschier 2017, eq. 9, divided by `ρ_i`).
 pub(crate) fn factors(c: &SolverInputs, s: &mut Geometry) {
     let (x, w, m) = (c.positions, c.kernel, c.mass);
-    c.lists.fill_pairs(&mut s.gradients, |i, j| {
-        let r = x[i] - x[j];
-        w.gradient_r2(r, r.length_squared()) * m
-    });
-    s.wall_gradient
-        .par_iter_mut()
-        .zip(s.wall_rate.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (g, rate))| {
-            (*g, *rate) = match &c.boundary {
+    let tiny = ISOLATED * (m / w.support().powi(4)).powi(2);
+    c.lists.fill_pairs_then(
+        &mut s.gradients,
+        &mut s.particles,
+        |i, j| {
+            let r = x[i] - x[j];
+            w.gradient_r2(r, r.length_squared()) * m
+        },
+        |i, pairs, p| {
+            (p.wall_gradient, p.wall_rate) = match &c.boundary {
                 Some(b) => akinci2012::gradient_sums(b, i, x[i], &w),
                 None => (Vec3::ZERO, 0.0),
             };
-        });
-    let tiny = ISOLATED * (m / w.support().powi(4)).powi(2);
-    let (gradients, walls) = (&s.gradients, &s.wall_gradient);
-    s.factor.par_iter_mut().enumerate().for_each(|(i, f)| {
-        let pairs = c.lists.pairs_of(gradients, i);
-        let sum = pairs.iter().copied().sum::<Vec3>() + walls[i];
-        let squares: f32 = pairs.iter().map(|g| g.length_squared()).sum();
-        let denominator = sum.length_squared() + squares;
-        *f = if denominator > tiny {
-            1.0 / denominator
-        } else {
-            0.0
-        };
-    });
+            let sum = pairs.iter().copied().sum::<Vec3>() + p.wall_gradient;
+            let squares: f32 = pairs.iter().map(|g| g.length_squared()).sum();
+            let denominator = sum.length_squared() + squares;
+            p.factor = if denominator > tiny {
+                1.0 / denominator
+            } else {
+                0.0
+            };
+        },
+    );
 }
 
 /// `Dρ_i/Dt = Σ_j m (v_i − v_j)·∇W_ij + Σ_b Ψ_b (v_i − v_b)·∇W_ib` (kg/(m³ s)).
-fn density_rates(c: &SolverInputs, s: &Geometry, v: &[Vec3], out: &mut [f32]) {
-    out.par_iter_mut().enumerate().for_each(|(i, rate)| {
-        let vi = v[i];
-        let pairs = c.lists.pairs_of(&s.gradients, i);
-        let fluid: f32 = c
-            .lists
-            .of(i)
-            .iter()
-            .zip(pairs)
-            .map(|(&j, g)| (vi - v[j as usize]).dot(*g))
-            .sum();
-        *rate = fluid + vi.dot(s.wall_gradient[i]) - s.wall_rate[i];
-    });
+#[inline]
+fn density_rate(c: &SolverInputs, s: &Geometry, v: &[Vec3], i: usize) -> f32 {
+    let vi = v[i];
+    let fluid: f32 = c
+        .lists
+        .of(i)
+        .iter()
+        .zip(c.lists.pairs_of(&s.gradients, i))
+        .map(|(&j, g)| (vi - v[j as usize]).dot(*g))
+        .sum();
+    let p = &s.particles[i];
+    fluid + vi.dot(p.wall_gradient) - p.wall_rate
 }
 
-/// `v_i −= s (Σ_j m (κ_i + κ_j) ∇W_ij + Σ_b Ψ_b κ_i ∇W_ib)` with `s` the gradient correction:
-/// reads only `κ`, so `v` is updated in place.
-fn correct_velocities(c: &SolverInputs, s: &Geometry, kappa: &[f32], v: &mut [Vec3]) {
-    v.par_iter_mut().enumerate().for_each(|(i, vi)| {
-        let ki = kappa[i];
-        let pairs = c.lists.pairs_of(&s.gradients, i);
-        let fluid: Vec3 = c
-            .lists
-            .of(i)
-            .iter()
-            .zip(pairs)
-            .map(|(&j, g)| *g * (ki + kappa[j as usize]))
-            .sum();
-        *vi -= (fluid + s.wall_gradient[i] * ki) * c.gradient_scale;
-    });
+/// `s (Σ_j m (κ_i + κ_j) ∇W_ij + Σ_b Ψ_b κ_i ∇W_ib)` with `s` the gradient correction: what
+/// particle `i`'s velocity loses to the coefficients `κ`.
+#[inline]
+fn velocity_correction(c: &SolverInputs, s: &Geometry, kappa: &[f32], i: usize) -> Vec3 {
+    let ki = kappa[i];
+    let fluid: Vec3 = c
+        .lists
+        .of(i)
+        .iter()
+        .zip(c.lists.pairs_of(&s.gradients, i))
+        .map(|(&j, g)| *g * (ki + kappa[j as usize]))
+        .sum();
+    (fluid + s.particles[i].wall_gradient * ki) * c.gradient_scale
+}
+
+/// `v_i −= velocity_correction(i)` for every particle, and where given, `into_i += from_i` in
+/// the same pass: the correction reads only `κ`, so `v` is updated in place.
+fn correct_velocities(
+    c: &SolverInputs,
+    s: &Geometry,
+    kappa: &[f32],
+    v: &mut [Vec3],
+    accumulate: Option<(&mut [f32], &[f32])>,
+) {
+    match accumulate {
+        Some((into, from)) => v
+            .par_iter_mut()
+            .zip(into.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (vi, sum))| {
+                *vi -= velocity_correction(c, s, kappa, i);
+                *sum += from[i];
+            }),
+        None => v.par_iter_mut().enumerate().for_each(|(i, vi)| {
+            *vi -= velocity_correction(c, s, kappa, i);
+        }),
+    }
 }
 
 fn mean_compression(values: &[f32]) -> f32 {
@@ -205,7 +230,9 @@ fn mean_compression(values: &[f32]) -> f32 {
 }
 
 /// Makes the velocity field divergence-free to `settings.divergence_tolerance`, measured over a
-/// step of `dt` seconds (the velocity change itself does not depend on `dt`).
+/// step of `dt` seconds (the velocity change itself does not depend on `dt`). Each iteration is
+/// two passes: the rates with the `κ` that would cancel them, then the velocities; a converged
+/// iteration leaves its `κ` unused.
 pub(crate) fn divergence_solve(
     c: &SolverInputs,
     settings: &Dfsph,
@@ -214,26 +241,30 @@ pub(crate) fn divergence_solve(
     v: &mut [Vec3],
 ) -> SolveReport {
     let scale = dt / c.rest_density;
-    s.divergence_kappa.par_iter_mut().for_each(|k| *k = 0.0);
+    let Scratch {
+        geometry: g,
+        kappa,
+        divergence_kappa: total,
+        rate,
+        ..
+    } = s;
+    total.par_iter_mut().for_each(|k| *k = 0.0);
     let mut report = SolveReport::default();
     loop {
-        density_rates(c, &s.geometry, v, &mut s.rate);
-        clamp_rates(c, &mut s.rate);
-        report.error = scale * mean_compression(&s.rate);
+        rate.par_iter_mut()
+            .zip(kappa.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (r, k))| {
+                *r = clamped_rate(c, i, density_rate(c, g, v, i));
+                *k = *r * g.particles[i].factor / c.gradient_scale;
+            });
+        report.error = scale * mean_compression(rate);
         let converged = report.error <= settings.divergence_tolerance
             && report.iterations >= MIN_DIVERGENCE_ITERATIONS;
         if converged || report.iterations >= settings.max_iterations {
             return report;
         }
-        s.kappa
-            .par_iter_mut()
-            .zip(s.rate.par_iter().zip(s.geometry.factor.par_iter()))
-            .zip(s.divergence_kappa.par_iter_mut())
-            .for_each(|((k, (&rate, &f)), total)| {
-                *k = rate * f / c.gradient_scale;
-                *total += *k;
-            });
-        correct_velocities(c, &s.geometry, &s.kappa, v);
+        correct_velocities(c, g, kappa, v, Some((total, kappa)));
         report.iterations += 1;
     }
 }
@@ -242,16 +273,14 @@ pub(crate) fn divergence_solve(
 /// not at all at a free surface, which may expand (as SPlisHSPlasH), nor where the density is
 /// below rest, which may compress back: a surface particle next to a wall has a full
 /// neighbourhood with the wall's samples, and correcting its fall would fling it up the wall.
-fn clamp_rates(c: &SolverInputs, rates: &mut [f32]) {
-    rates.par_iter_mut().enumerate().for_each(|(i, rate)| {
-        let walls = c.boundary.as_ref().map_or(0, |b| b.lists.of(i).len());
-        let surface = c.lists.of(i).len() + walls < c.surface_neighbours;
-        *rate = if surface || c.densities[i] < c.rest_density {
-            0.0
-        } else {
-            rate.max(0.0)
-        };
-    });
+fn clamped_rate(c: &SolverInputs, i: usize, rate: f32) -> f32 {
+    let walls = c.boundary.as_ref().map_or(0, |b| b.lists.of(i).len());
+    let surface = c.lists.of(i).len() + walls < c.surface_neighbours;
+    if surface || c.densities[i] < c.rest_density {
+        0.0
+    } else {
+        rate.max(0.0)
+    }
 }
 
 /// How long a step is, against its stable length and the last step.
@@ -287,14 +316,20 @@ pub(crate) fn density_solve(
     // The pressure that corrected the last step's compression scales as 1/Δt² (SPlisHSPlasH
     // carries p Δt²/ρ² over); only particles that would be compressed without it start from it.
     let warm_share = WARM_START * (last_dt / dt).powi(2).min(WARM_GROWTH);
-    density_rates(c, &s.geometry, v, &mut s.rate);
-    s.beta
-        .par_iter_mut()
-        .zip(s.kappa.par_iter_mut())
+    let Scratch {
+        geometry: g,
+        beta,
+        kappa,
+        increment,
+        rate,
+        ..
+    } = s;
+    beta.par_iter_mut()
+        .zip(kappa.par_iter_mut())
         .enumerate()
         .for_each(|(i, (beta, k))| {
             let rho = c.densities[i];
-            let compressed = rho + dt * s.rate[i] > rho0;
+            let compressed = rho + dt * density_rate(c, g, v, i) > rho0;
             *beta = if compressed {
                 warm_share * warm[i].max(0.0) / (rho * rho)
             } else {
@@ -302,31 +337,27 @@ pub(crate) fn density_solve(
             };
             *k = dt * *beta;
         });
-    correct_velocities(c, &s.geometry, &s.kappa, v);
+    correct_velocities(c, g, kappa, v, None);
+    let gain = rho0 / (dt * dt * c.gradient_scale);
     let mut report = SolveReport::default();
     loop {
-        density_rates(c, &s.geometry, v, &mut s.rate);
-        s.rate.par_iter_mut().enumerate().for_each(|(i, r)| {
-            let kept = (1.0 - share) * (c.densities[i] / rho0 - 1.0).max(0.0);
-            *r = (c.densities[i] + dt * *r) / rho0 - 1.0 - kept;
-        });
-        report.error = mean_compression(&s.rate);
+        rate.par_iter_mut()
+            .zip(kappa.par_iter_mut().zip(increment.par_iter_mut()))
+            .enumerate()
+            .for_each(|(i, (e, (k, inc)))| {
+                let rho = c.densities[i];
+                let kept = (1.0 - share) * (rho / rho0 - 1.0).max(0.0);
+                *e = (rho + dt * density_rate(c, g, v, i)) / rho0 - 1.0 - kept;
+                *inc = gain * e.max(0.0) * g.particles[i].factor;
+                *k = dt * *inc;
+            });
+        report.error = mean_compression(rate);
         let converged = report.error <= settings.density_tolerance
             && report.iterations >= MIN_DENSITY_ITERATIONS;
         if converged || report.iterations >= settings.max_iterations {
             break;
         }
-        let gain = rho0 / (dt * dt * c.gradient_scale);
-        s.beta
-            .par_iter_mut()
-            .zip(s.kappa.par_iter_mut())
-            .zip(s.rate.par_iter().zip(s.geometry.factor.par_iter()))
-            .for_each(|((beta, k), (&e, &f))| {
-                let increment = gain * e.max(0.0) * f;
-                *k = dt * increment;
-                *beta += increment;
-            });
-        correct_velocities(c, &s.geometry, &s.kappa, v);
+        correct_velocities(c, g, kappa, v, Some((beta, increment)));
         report.iterations += 1;
     }
     pressures
