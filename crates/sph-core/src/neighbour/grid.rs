@@ -102,8 +102,8 @@ impl NeighbourGrid {
         self.keys.clear();
         if self.is_folded() {
             let layout = self.layout;
-            self.keys.resize(n, 0);
-            self.keys
+            self.keys.resize(n + LANES, NO_CELL);
+            self.keys[..n]
                 .par_iter_mut()
                 .zip(self.order.par_iter())
                 .for_each(|(key, &i)| *key = pack(layout.cell_of(positions[i as usize])));
@@ -153,7 +153,7 @@ impl NeighbourGrid {
     }
 
     /// The sorted cell key of sorted particle `k` in a folded grid: particles with equal keys
-    /// share a cell.
+    /// share a cell. The keys are padded with [`LANES`] keys of no cell.
     #[inline]
     pub(crate) fn key(&self, k: usize) -> u64 {
         self.keys[k]
@@ -295,6 +295,10 @@ impl Layout {
         fold(x, sx) | fold(y, sy) << sx | fold(z, sz) << (sx + sy)
     }
 }
+
+/// The key that pads [`NeighbourGrid::key`] past the last particle: no row holds it, as the
+/// packed keys use 63 bits.
+const NO_CELL: u64 = u64::MAX;
 
 /// Packs clamped cell coordinates into one key, x in the lowest bits, so that the keys of a row
 /// of cells along x are consecutive integers.

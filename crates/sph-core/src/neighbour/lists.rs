@@ -1,5 +1,6 @@
 //! Flat neighbour lists, built once per step from the grid and read by every pass of that step.
 
+use super::grid::Row;
 use super::grid::{Coordinates, LANES};
 use super::{NeighbourGrid, Rows};
 use crate::math::Vec3;
@@ -149,7 +150,7 @@ fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool>(
     let c = grid.coordinates();
     let mut rows = Rows::default();
     let mut cell = None;
-    list.clear();
+    let mut len = 0;
     for (local, range) in ranges.iter_mut().enumerate() {
         let (i, x) = (first + local, queries[local]);
         let here = grid.cell_of(x);
@@ -157,7 +158,7 @@ fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool>(
             grid.rows_around(here, &mut rows);
             cell = Some(here);
         }
-        let start = list.len();
+        let start = len;
         for row in rows.iter() {
             let (start, end) = (row.start as usize, row.end as usize);
             for base in (start..end).step_by(LANES) {
@@ -168,17 +169,46 @@ fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool>(
                 if SKIP_SELF && (base..base + LANES).contains(&i) {
                     mask &= !(1 << (i - base));
                 }
-                while mask != 0 {
-                    let k = base + mask.trailing_zeros() as usize;
-                    if !FOLDED || row.holds(grid.key(k)) {
-                        list.push(k as u32);
-                    }
-                    mask &= mask - 1;
+                if FOLDED {
+                    mask = in_row(grid, row, base, mask);
                 }
+                len = append_lanes(list, len, base, mask);
             }
         }
-        *range = [start as u32, list.len() as u32];
+        *range = [start as u32, len as u32];
     }
+}
+
+/// `mask` without the particles that lie in other cells folded into the row's buckets. Every
+/// lane's key is tested, with no branch (the keys are padded past the last particle with keys
+/// no row holds).
+#[inline(always)]
+fn in_row(grid: &NeighbourGrid, row: &Row, base: usize, mask: u32) -> u32 {
+    let mut held = 0;
+    for l in 0..LANES {
+        held |= u32::from(row.holds(grid.key(base + l))) << l;
+    }
+    mask & held
+}
+
+/// Writes `base + l` for every set bit `l` of `mask` at `list[len..]` and returns the new
+/// length. Every lane is written and the length advanced by its bit, with no branch on the
+/// mask: in a fluid that has lost its initial lattice, which candidates are neighbours is as
+/// good as random, and a loop over the set bits was mispredicted at nearly every vector (the
+/// lists took 2.5 times as long on the same particles disordered). The list keeps `LANES`
+/// slots of slack past its length; only the ranges say where the lists end.
+#[inline(always)]
+fn append_lanes(list: &mut Vec<u32>, len: usize, base: usize, mask: u32) -> usize {
+    if list.len() < len + LANES {
+        list.resize(len + LANES, 0);
+    }
+    let slots = &mut list[len..len + LANES];
+    let mut k = 0;
+    for l in 0..LANES {
+        slots[k & (LANES - 1)] = (base + l) as u32;
+        k += (mask >> l) as usize & 1;
+    }
+    len + k
 }
 
 /// Bit `l` set where sorted particle `base + l` lies strictly within `√h2` of `x`: the same
