@@ -95,8 +95,8 @@ pub(crate) struct Geometry {
 /// One particle's share of [`Geometry`], kept together: the passes that read one read all.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct ParticleGeometry {
-    /// `Σ_b Ψ_b ∇W_ib`, kg/m⁴: the walls' share of the gradient sum.
-    pub wall_gradient: Vec3,
+    /// `Σ_j m ∇W_ij + Σ_b Ψ_b ∇W_ib`, kg/m⁴: the gradient sum, walls included.
+    pub gradient_sum: Vec3,
     /// `Σ_b Ψ_b v_b·∇W_ib`, kg/(m³ s): the moving walls' share of `Dρ/Dt`.
     pub wall_rate: f32,
     /// `1/(|Σ m∇W|² + Σ |m∇W|²)`, m⁸/kg².
@@ -152,11 +152,13 @@ pub(crate) fn factors(c: &SolverInputs, s: &mut Geometry) {
             w.gradient_r2(r, r.length_squared()) * m
         },
         |i, pairs, p| {
-            (p.wall_gradient, p.wall_rate) = match &c.boundary {
+            let wall;
+            (wall, p.wall_rate) = match &c.boundary {
                 Some(b) => akinci2012::gradient_sums(b, i, x[i], &w),
                 None => (Vec3::ZERO, 0.0),
             };
-            let sum = pairs.iter().copied().sum::<Vec3>() + p.wall_gradient;
+            let sum = pairs.iter().copied().sum::<Vec3>() + wall;
+            p.gradient_sum = sum;
             let squares: f32 = pairs.iter().map(|g| g.length_squared()).sum();
             let denominator = sum.length_squared() + squares;
             p.factor = if denominator > tiny {
@@ -168,34 +170,34 @@ pub(crate) fn factors(c: &SolverInputs, s: &mut Geometry) {
     );
 }
 
-/// `Dρ_i/Dt = Σ_j m (v_i − v_j)·∇W_ij + Σ_b Ψ_b (v_i − v_b)·∇W_ib` (kg/(m³ s)).
+/// `Dρ_i/Dt = Σ_j m (v_i − v_j)·∇W_ij + Σ_b Ψ_b (v_i − v_b)·∇W_ib` (kg/(m³ s)), as
+/// `v_i·(Σ_j m∇W_ij + Σ_b Ψ_b∇W_ib) − Σ_j m v_j·∇W_ij − Σ_b Ψ_b v_b·∇W_ib`: the sums of the
+/// gradients are the step's, so a pair costs one dot product.
 #[inline]
 fn density_rate(c: &SolverInputs, s: &Geometry, v: &[Vec3], i: usize) -> f32 {
-    let vi = v[i];
-    let fluid: f32 = c
+    let neighbours: f32 = c
         .lists
         .of(i)
         .iter()
         .zip(c.lists.pairs_of(&s.gradients, i))
-        .map(|(&j, g)| (vi - v[j as usize]).dot(*g))
+        .map(|(&j, g)| v[j as usize].dot(*g))
         .sum();
     let p = &s.particles[i];
-    fluid + vi.dot(p.wall_gradient) - p.wall_rate
+    v[i].dot(p.gradient_sum) - neighbours - p.wall_rate
 }
 
 /// `s (Σ_j m (κ_i + κ_j) ∇W_ij + Σ_b Ψ_b κ_i ∇W_ib)` with `s` the gradient correction: what
-/// particle `i`'s velocity loses to the coefficients `κ`.
+/// particle `i`'s velocity loses to the coefficients `κ`, as `s (κ_i Σ∇ + Σ_j κ_j m∇W_ij)`.
 #[inline]
 fn velocity_correction(c: &SolverInputs, s: &Geometry, kappa: &[f32], i: usize) -> Vec3 {
-    let ki = kappa[i];
-    let fluid: Vec3 = c
+    let neighbours: Vec3 = c
         .lists
         .of(i)
         .iter()
         .zip(c.lists.pairs_of(&s.gradients, i))
-        .map(|(&j, g)| *g * (ki + kappa[j as usize]))
+        .map(|(&j, g)| *g * kappa[j as usize])
         .sum();
-    (fluid + s.particles[i].wall_gradient * ki) * c.gradient_scale
+    (s.particles[i].gradient_sum * kappa[i] + neighbours) * c.gradient_scale
 }
 
 /// `v_i −= velocity_correction(i)` for every particle, and where given, `into_i += from_i` in
