@@ -3,8 +3,8 @@
 use crate::problems::{Problems, show_count};
 
 /// Heap a fluid particle takes at most, bytes: its fields, the step's workspace, its
-/// neighbour lists at `h = 2d` and its share of the grid (measured: 275 B with Tait and the
-/// projection, 873 B with DFSPH and boundary particles, `tests/million.rs`).
+/// neighbour lists at `h = 2d` and its share of the grid (measured: 287 B with Tait and the
+/// projection, 946 B with DFSPH and boundary particles, `tests/million.rs`).
 pub const BYTES_PER_PARTICLE: f64 = 1024.0;
 
 /// Heap a boundary particle takes, bytes: its sample, placed and sorted copies and its grid.

@@ -7,12 +7,23 @@ use sph_core::neighbour::{NeighbourGrid, NeighbourLists, naive_neighbours};
 
 /// Neighbour lists from the grid, mapped back to input indices and sorted, for comparison.
 fn grid_neighbours(positions: &[Vec3], h: f32) -> Vec<Vec<u32>> {
-    let mut grid = NeighbourGrid::new(h);
+    reused_grid_neighbours(
+        &mut NeighbourGrid::new(h),
+        &mut NeighbourLists::default(),
+        positions,
+    )
+}
+
+/// [`grid_neighbours`] with a grid and lists that may hold an earlier build.
+fn reused_grid_neighbours(
+    grid: &mut NeighbourGrid,
+    lists: &mut NeighbourLists,
+    positions: &[Vec3],
+) -> Vec<Vec<u32>> {
     grid.rebuild(positions);
     let order = grid.order().to_vec();
     let sorted: Vec<Vec3> = order.iter().map(|&i| positions[i as usize]).collect();
-    let mut lists = NeighbourLists::default();
-    lists.build(&grid, &sorted);
+    lists.build(grid, &sorted);
     let mut out = vec![Vec::new(); positions.len()];
     for (k, &i) in order.iter().enumerate() {
         let mut n: Vec<u32> = lists.of(k).iter().map(|&j| order[j as usize]).collect();
@@ -56,6 +67,31 @@ fn grid_matches_naive_for_sparse_spray_that_folds_cells() {
         grid_neighbours(&cloud, 0.05),
         naive_neighbours(&cloud, 0.05)
     );
+}
+
+/// The lists keep their storage between builds, with slack past each chunk's last list that
+/// only the ranges exclude: a build after a denser one, a folded one or one with more particles
+/// must read none of what the earlier build left.
+#[test]
+fn reused_lists_match_naive_after_denser_folded_and_larger_builds() {
+    let h = 0.05;
+    let mut grid = NeighbourGrid::new(h);
+    let mut lists = NeighbourLists::default();
+    let dense = random_cloud(3000, Vec3::splat(0.25), 7);
+    let mut spray = random_cloud(600, Vec3::splat(0.3), 8);
+    spray.extend(random_cloud(200, Vec3::splat(1000.0), 9));
+    let sparse = random_cloud(700, Vec3::splat(1.0), 10);
+    for (name, cloud) in [
+        ("dense", &dense),
+        ("folded spray", &spray),
+        ("sparse, fewer particles", &sparse),
+        ("dense again", &dense),
+    ] {
+        let found = reused_grid_neighbours(&mut grid, &mut lists, cloud);
+        assert_eq!(found, naive_neighbours(cloud, h), "{name}");
+        let pairs: usize = found.iter().map(Vec::len).sum();
+        assert_eq!(lists.pair_count(), pairs, "{name}");
+    }
 }
 
 #[test]

@@ -11,7 +11,7 @@ const MAX_CELLS_PER_AXIS: i64 = 1 << 21;
 /// A uniform grid of cubic cells of size `h` over the particles' bounding box.
 ///
 /// Cells map to buckets by their coordinates modulo a power-of-two table per axis, so the grid has
-/// no fixed domain and never more buckets than about four times the particle count: a compact fluid
+/// no fixed domain and never more buckets than eight times the particle count: a compact fluid
 /// gets one bucket per cell (a dense grid, neighbouring cells adjacent in memory); a sparse spray
 /// over a large box folds several cells into one bucket, and each particle's own cell key tells
 /// them apart. Particles are counting-sorted by bucket; [`NeighbourGrid::order`] gives the
@@ -307,8 +307,9 @@ fn pack([x, y, z]: [i64; 3]) -> u64 {
     x as u64 | (y as u64) << 21 | (z as u64) << 42
 }
 
-/// Bits of the bucket table per axis: enough for every cell where the table stays within about
-/// four times the particle count, halving the largest axis until it does. A folded row holds
+/// Bits of the bucket table per axis: enough for every cell where the table stays within four
+/// times the particle count rounded up to a power of two (at most eight times), halving the
+/// largest axis until it does. A folded row holds
 /// other cells' particles too, so folding costs candidates: the 10.6k-particle dam break spread
 /// over its 1.6 m tank (44 × 18 × 17 cells) folded at twice the count, and its lists took
 /// 2.5 times as long as unfolded; the table costs 4 bytes a bucket.

@@ -109,7 +109,8 @@ pub(crate) struct Scratch {
     pub geometry: Geometry,
     /// The accumulated `β = p/ρ²` of the density solve.
     pub beta: Vec<f32>,
-    /// This iteration's velocity-correction coefficients `κ`.
+    /// The velocity-correction coefficients `κ` of the iteration in progress (after a solve,
+    /// those of the check that ended it, never applied).
     pub kappa: Vec<f32>,
     /// This iteration's increment of `β`.
     pub increment: Vec<f32>,
