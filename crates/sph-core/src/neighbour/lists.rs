@@ -1,7 +1,6 @@
 //! Flat neighbour lists, built once per step from the grid and read by every pass of that step.
 
-use super::grid::Row;
-use super::grid::{Coordinates, LANES};
+use super::grid::{Coordinates, LANES, Row};
 use super::{NeighbourGrid, Rows};
 use crate::math::Vec3;
 use rayon::prelude::*;

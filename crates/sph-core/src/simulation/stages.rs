@@ -80,7 +80,10 @@ impl Stages for Simulation {
             );
         }
         ws.p_over_rho2.resize(ws.positions.len(), 0.0);
-        passes::pressures_over_density2(&ws.pressures, &ws.densities, &mut ws.p_over_rho2);
+        // Only a pressure term reads p/ρ²: DFSPH's pass, which has none, leaves it unread.
+        if pressure.is_some() {
+            passes::pressures_over_density2(&ws.pressures, &ws.densities, &mut ws.p_over_rho2);
+        }
         let input = ForceInputs {
             lists: &ws.lists,
             positions: &ws.positions,

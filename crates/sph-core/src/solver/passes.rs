@@ -101,7 +101,8 @@ pub struct ForceInputs<'a> {
     pub densities: &'a [f32],
     /// Pressures, Pa.
     pub pressures: &'a [f32],
-    /// `p/ρ²` of every particle, m⁵/(kg s²) ([`pressures_over_density2`]).
+    /// `p/ρ²` of every particle, m⁵/(kg s²) ([`pressures_over_density2`]); read only by the
+    /// pressure term, so with `pressure_force: None` any values of the right length do.
     pub p_over_rho2: &'a [f32],
     /// The kernels for the support radius.
     pub kernels: Kernels,
