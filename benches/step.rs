@@ -1,4 +1,5 @@
-//! Step throughput on seeded dam breaks: grid sort, neighbour lists, density pass, force pass
+//! Step throughput on seeded dam breaks: grid sort, neighbour lists (plain, and with the
+//! density's kernel sums taken in the same scan, as a step builds them), density pass, force pass
 //! and full step, with and without surface tension. `SPH_BENCH_SIZES=10000,50000` picks the
 //! sizes (default 10k, 50k and 200k particles).
 
@@ -61,9 +62,20 @@ fn phases(c: &mut Criterion) {
             b.iter(|| lists.build(&grid, &x))
         });
         let kernels = Kernels::new(r.support_radius, r.kernel);
-        let mut rho = vec![0.0; x.len()];
+        let mut sums = vec![0.0; x.len()];
+        group.bench_function(BenchmarkId::new("neighbour_lists_kernel_sums", n), |b| {
+            b.iter(|| {
+                passes::neighbours_and_kernel_sums(&grid, &x, &kernels, &mut lists, &mut sums)
+            })
+        });
+        // The later phases read these whether or not the benches above ran (a filter may skip them).
+        passes::neighbours_and_kernel_sums(&grid, &x, &kernels, &mut lists, &mut sums);
+        let mut rho = sums.clone();
         group.bench_function(BenchmarkId::new("density", n), |b| {
-            b.iter(|| passes::densities(&lists, &x, &kernels, r.mass, None, &mut rho))
+            b.iter(|| {
+                rho.copy_from_slice(&sums);
+                passes::densities(&x, &kernels, r.mass, None, &mut rho)
+            })
         });
         let mut p = vec![0.0; x.len()];
         passes::pressures(&sim.scene().pressure, r.rest_density, &rho, &mut p);

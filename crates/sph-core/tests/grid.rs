@@ -155,3 +155,65 @@ fn lists_between_two_clouds_match_every_pair() {
         }
     }
 }
+
+/// The kernel sums taken while the lists are built (the density's `Σ_j W_ij`, eight candidates
+/// at a time) equal the sums over the naive neighbours to f32 rounding (positive terms, at most
+/// a few hundred: 1e-5 relative), on packed, sparse and folded clouds, and the lists built with
+/// them are the plain lists.
+#[test]
+fn kernel_sums_taken_with_the_lists_match_the_naive_sums() {
+    use sph_core::kernel::{DensityKernel, SmoothingKernel};
+    use sph_core::simulation::Kernels;
+    use sph_core::solver::passes;
+    let mut spray = random_cloud(800, Vec3::splat(0.3), 13);
+    spray.extend(random_cloud(200, Vec3::splat(1000.0), 14));
+    for (name, cloud, h, folds) in [
+        (
+            "packed",
+            random_cloud(3000, Vec3::splat(0.2), 11),
+            0.03,
+            false,
+        ),
+        (
+            "sparse",
+            random_cloud(800, Vec3::new(2.0, 0.3, 0.1), 12),
+            0.1,
+            false,
+        ),
+        ("folded spray", spray, 0.05, true),
+    ] {
+        let n = cloud.len();
+        let naive = naive_neighbours(&cloud, h);
+        for choice in [
+            SmoothingKernel::Poly6,
+            SmoothingKernel::CubicSpline,
+            SmoothingKernel::WendlandC2,
+        ] {
+            let kernels = Kernels::new(h, choice);
+            let w = DensityKernel::new(choice, h);
+            let mut grid = NeighbourGrid::new(h);
+            grid.rebuild(&cloud);
+            assert_eq!(grid.is_folded(), folds, "{name}");
+            let order = grid.order().to_vec();
+            let sorted: Vec<Vec3> = order.iter().map(|&i| cloud[i as usize]).collect();
+            let (mut with_sums, mut plain) = (NeighbourLists::default(), NeighbourLists::default());
+            let mut sums = vec![f32::NAN; n];
+            passes::neighbours_and_kernel_sums(&grid, &sorted, &kernels, &mut with_sums, &mut sums);
+            plain.build(&grid, &sorted);
+            for (k, &i) in order.iter().enumerate() {
+                assert_eq!(with_sums.of(k), plain.of(k), "{name} {choice:?}");
+                let x = cloud[i as usize];
+                let expected: f64 = naive[i as usize]
+                    .iter()
+                    .map(|&j| w.value_r2((x - cloud[j as usize]).length_squared()) as f64)
+                    .sum();
+                let scale = expected.max(w.value_r2(0.0) as f64);
+                assert!(
+                    (sums[k] as f64 - expected).abs() <= 1e-5 * scale,
+                    "{name} {choice:?} particle {i}: {} vs {expected}",
+                    sums[k]
+                );
+            }
+        }
+    }
+}

@@ -259,3 +259,37 @@ fn the_lattice_gradient_factor_approaches_one_as_the_support_grows() {
         );
     }
 }
+
+/// The eight-lane kernel values the neighbour lists sum density with round each lane exactly as
+/// the scalar value does, at and around each kernel's breakpoints, at `h` and beyond it.
+#[test]
+fn lane_values_equal_the_scalar_values_bit_for_bit() {
+    use sph_core::kernel::{DensityKernel, PairKernel, SmoothingKernel};
+    use wide::f32x8;
+    let fractions = (0..=96).map(|i| i as f32 / 80.0);
+    let r2: Vec<f32> = fractions
+        .chain([0.5 - 1e-7, 0.5, 0.5 + 1e-7, 1.0 - 1e-7, 1.0, f32::INFINITY])
+        .map(|q| (q * H) * (q * H))
+        .collect();
+    for choice in [
+        SmoothingKernel::Poly6,
+        SmoothingKernel::CubicSpline,
+        SmoothingKernel::WendlandC2,
+    ] {
+        let w = DensityKernel::new(choice, H);
+        for block in r2.chunks(8) {
+            let mut lanes = [f32::INFINITY; 8];
+            lanes[..block.len()].copy_from_slice(block);
+            let got = w.value_lanes(f32x8::from_array(lanes)).to_array();
+            for (l, &r2) in lanes.iter().enumerate() {
+                assert_eq!(
+                    got[l].to_bits(),
+                    w.value_r2(r2).to_bits(),
+                    "{choice:?} at r² = {r2}: {} vs {}",
+                    got[l],
+                    w.value_r2(r2)
+                );
+            }
+        }
+    }
+}

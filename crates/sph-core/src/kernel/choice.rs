@@ -3,6 +3,7 @@
 use super::{CubicSpline, Kernel, Poly6, WendlandC2};
 use crate::math::Vec3;
 use serde::{Deserialize, Serialize};
+use wide::f32x8;
 
 /// Which kernel carries density and pressure.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,6 +42,9 @@ pub trait PairKernel: Copy + Send + Sync {
     fn gradient_d(&self, r: Vec3, r2: f32, _d: f32) -> Vec3 {
         self.gradient_r2(r, r2)
     }
+    /// [`PairKernel::value_r2`] of eight squared distances at once, each lane rounded as the
+    /// scalar value is.
+    fn value_lanes(&self, r2: f32x8) -> f32x8;
 }
 
 /// A computation that runs with the concrete kernel of a [`DensityKernel`]
@@ -61,30 +65,62 @@ impl PairKernel for Poly6 {
     fn gradient_r2(&self, r: Vec3, r2: f32) -> Vec3 {
         Poly6::gradient_r2(self, r, r2)
     }
+    #[inline]
+    fn value_lanes(&self, r2: f32x8) -> f32x8 {
+        let (h2, c) = self.lane_constants();
+        let u = h2 - r2;
+        r2.simd_lt(h2).select(c * u * u * u, f32x8::ZERO)
+    }
 }
 
-/// The kernels written in the distance `r`: a square root per pair, and the gradient from the
-/// distance where the pass has it.
-macro_rules! radial_pair_kernel {
-    ($($kernel:ty),*) => {$(
-        impl PairKernel for $kernel {
-            #[inline]
-            fn value_r2(&self, r2: f32) -> f32 {
-                self.value(r2.sqrt())
-            }
-            #[inline]
-            fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
-                self.gradient(r)
-            }
-            #[inline]
-            fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
-                self.gradient_at(r, d)
-            }
-        }
-    )*};
+impl PairKernel for CubicSpline {
+    #[inline]
+    fn value_r2(&self, r2: f32) -> f32 {
+        self.value(r2.sqrt())
+    }
+    #[inline]
+    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
+        self.gradient(r)
+    }
+    #[inline]
+    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
+        self.gradient_at(r, d)
+    }
+    #[inline]
+    fn value_lanes(&self, r2: f32x8) -> f32x8 {
+        let (inv_h, c) = self.lane_constants();
+        let q = r2.sqrt() * inv_h;
+        let one = f32x8::ONE;
+        let inner = c * (f32x8::splat(6.0) * (q * q * q - q * q) + one);
+        let u = one - q;
+        let outer = c * f32x8::splat(2.0) * u * u * u;
+        let beyond = q.simd_lt(one).select(outer, f32x8::ZERO);
+        q.simd_le(f32x8::splat(0.5)).select(inner, beyond)
+    }
 }
 
-radial_pair_kernel!(CubicSpline, WendlandC2);
+impl PairKernel for WendlandC2 {
+    #[inline]
+    fn value_r2(&self, r2: f32) -> f32 {
+        self.value(r2.sqrt())
+    }
+    #[inline]
+    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
+        self.gradient(r)
+    }
+    #[inline]
+    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
+        self.gradient_at(r, d)
+    }
+    #[inline]
+    fn value_lanes(&self, r2: f32x8) -> f32x8 {
+        let (inv_h, c) = self.lane_constants();
+        let q = r2.sqrt() * inv_h;
+        let u = f32x8::ONE - q;
+        let w = c * u * u * u * u * (f32x8::ONE + f32x8::splat(4.0) * q);
+        q.simd_lt(f32x8::ONE).select(w, f32x8::ZERO)
+    }
+}
 
 impl PairKernel for DensityKernel {
     #[inline]
@@ -94,6 +130,14 @@ impl PairKernel for DensityKernel {
     #[inline]
     fn gradient_r2(&self, r: Vec3, r2: f32) -> Vec3 {
         DensityKernel::gradient_r2(self, r, r2)
+    }
+    #[inline]
+    fn value_lanes(&self, r2: f32x8) -> f32x8 {
+        match self {
+            Self::Poly6(k) => k.value_lanes(r2),
+            Self::CubicSpline(k) => k.value_lanes(r2),
+            Self::WendlandC2(k) => k.value_lanes(r2),
+        }
     }
 }
 

@@ -3,6 +3,7 @@
 use super::{COINCIDENT, Kernel};
 use crate::math::Vec3;
 use std::f32::consts::PI;
+use wide::f32x8;
 
 /// `W(q) = 8/(πh³) · {6(q³ − q²) + 1 for q ≤ ½; 2(1 − q)³ for ½ < q ≤ 1}` with `q = r/h`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,6 +76,12 @@ impl Kernel for CubicSpline {
 }
 
 impl CubicSpline {
+    /// `1/h` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
+    #[inline]
+    pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {
+        (f32x8::splat(self.inv_h), f32x8::splat(self.coefficient))
+    }
+
     /// [`Kernel::gradient`] for an offset `r` whose length `d = |r|` (m) is known already.
     #[inline]
     pub fn gradient_at(&self, r: Vec3, d: f32) -> Vec3 {

@@ -3,6 +3,7 @@
 use super::Kernel;
 use crate::math::Vec3;
 use std::f32::consts::PI;
+use wide::f32x8;
 
 /// `W_poly6(r) = 315/(64πh⁹) (h² − r²)³` for `r < h` (Müller et al. 2003, eq. 20).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,6 +50,12 @@ impl Poly6 {
             return 0.0;
         }
         -6.0 * self.coefficient * (self.h2 - r2) * (3.0 * self.h2 - 7.0 * r2)
+    }
+
+    /// `h²` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
+    #[inline]
+    pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {
+        (f32x8::splat(self.h2), f32x8::splat(self.coefficient))
     }
 }
 

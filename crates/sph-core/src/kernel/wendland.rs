@@ -3,6 +3,7 @@
 use super::{COINCIDENT, Kernel};
 use crate::math::Vec3;
 use std::f32::consts::PI;
+use wide::f32x8;
 
 /// `W(q) = 21/(2πh³) (1 − q)⁴ (1 + 4q)` for `q = r/h ≤ 1`: positive definite, so it does not
 /// pair particles up at large neighbour counts as the cubic spline can.
@@ -59,6 +60,12 @@ impl Kernel for WendlandC2 {
 }
 
 impl WendlandC2 {
+    /// `1/h` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
+    #[inline]
+    pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {
+        (f32x8::splat(self.inv_h), f32x8::splat(self.coefficient))
+    }
+
     /// [`Kernel::gradient`] for an offset `r` whose length `d = |r|` (m) is known already.
     #[inline]
     pub fn gradient_at(&self, r: Vec3, d: f32) -> Vec3 {

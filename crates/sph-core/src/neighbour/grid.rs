@@ -159,8 +159,9 @@ impl NeighbourGrid {
         self.keys[k]
     }
 
-    /// Whether cells share buckets: then a row's particles must be checked with [`Row::holds`].
-    pub(crate) fn is_folded(&self) -> bool {
+    /// Whether cells share buckets (the cloud spans more cells than the table holds): then each
+    /// candidate's cell is checked as well as its distance.
+    pub fn is_folded(&self) -> bool {
         let l = &self.layout;
         (0..3).any(|a| l.cells[a] > 1 << l.shift[a])
     }

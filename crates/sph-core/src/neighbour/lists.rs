@@ -2,9 +2,11 @@
 
 use super::grid::{Coordinates, LANES, Row};
 use super::{NeighbourGrid, Rows};
+use crate::kernel::PairKernel;
 use crate::math::Vec3;
+use rayon::iter::Either;
 use rayon::prelude::*;
-use wide::f32x8;
+use wide::{f32x8, u32x8};
 
 /// Particles per chunk: each chunk fills its own list, so building is a parallel gather.
 const CHUNK: usize = 256;
@@ -21,31 +23,69 @@ pub struct NeighbourLists {
 impl NeighbourLists {
     /// Builds the lists for `sorted` (the grid's particles in its order), reusing all storage.
     pub fn build(&mut self, grid: &NeighbourGrid, sorted: &[Vec3]) {
-        self.gather(grid, sorted, true);
+        self.gather(grid, sorted, true, &NoSum, &mut []);
+    }
+
+    /// [`NeighbourLists::build`], and in the same scan `sums[i] = Σ_j W(|x_i − x_j|²)` over
+    /// sorted particle `i`'s neighbours (self excluded): the kernel sum of the density, taken
+    /// while each candidate's distance is at hand, eight at a time. The order of the additions
+    /// depends only on the lists, not on the thread count.
+    ///
+    /// # Panics
+    /// If `sums` does not hold one slot per particle of `sorted`.
+    pub fn build_with_kernel_sums(
+        &mut self,
+        grid: &NeighbourGrid,
+        sorted: &[Vec3],
+        w: impl PairKernel,
+        sums: &mut [f32],
+    ) {
+        assert_eq!(sums.len(), sorted.len(), "one sum per particle");
+        self.gather(grid, sorted, true, &KernelSum(w), sums);
     }
 
     /// Builds, for every point of `queries`, the list of the grid's particles (sorted indices, in
     /// the grid's order) strictly within `h` of it: the boundary samples near each fluid particle.
     pub fn build_between(&mut self, grid: &NeighbourGrid, queries: &[Vec3]) {
-        self.gather(grid, queries, false);
+        self.gather(grid, queries, false, &NoSum, &mut []);
     }
 
-    fn gather(&mut self, grid: &NeighbourGrid, queries: &[Vec3], skip_self: bool) {
+    fn gather<S: LaneSum>(
+        &mut self,
+        grid: &NeighbourGrid,
+        queries: &[Vec3],
+        skip_self: bool,
+        sum: &S,
+        sums: &mut [f32],
+    ) {
         self.ranges.resize(queries.len(), [0, 0]);
-        self.chunks
-            .resize_with(queries.len().div_ceil(CHUNK), Vec::new);
+        let chunks = queries.len().div_ceil(CHUNK);
+        self.chunks.resize_with(chunks, Vec::new);
         let scan = match (grid.is_folded(), skip_self) {
-            (false, false) => scan_chunk::<false, false>,
-            (false, true) => scan_chunk::<false, true>,
-            (true, false) => scan_chunk::<true, false>,
-            (true, true) => scan_chunk::<true, true>,
+            (false, false) => scan_chunk::<false, false, S>,
+            (false, true) => scan_chunk::<false, true, S>,
+            (true, false) => scan_chunk::<true, false, S>,
+            (true, true) => scan_chunk::<true, true, S>,
+        };
+        let sum_chunks = if S::ON {
+            Either::Left(sums.par_chunks_mut(CHUNK))
+        } else {
+            Either::Right((0..chunks).into_par_iter().map(|_| <&mut [f32]>::default()))
         };
         self.ranges
             .par_chunks_mut(CHUNK)
             .zip(self.chunks.par_iter_mut())
+            .zip(sum_chunks)
             .enumerate()
-            .for_each(|(c, (ranges, list))| {
-                scan(grid, &queries[c * CHUNK..], c * CHUNK, ranges, list)
+            .for_each(|(c, ((ranges, list), sums))| {
+                let chunk = Chunk {
+                    queries: &queries[c * CHUNK..],
+                    first: c * CHUNK,
+                    ranges,
+                    list,
+                    sums,
+                };
+                scan(grid, chunk, sum)
             });
     }
 
@@ -134,34 +174,73 @@ pub struct PairValues<T> {
     chunks: Vec<Vec<T>>,
 }
 
-/// Lists the neighbours of `queries[k]` (the sorted particle `first + k` where the lists are
-/// of the grid's own particles) for every slot `k` of `ranges`, into `list`. Consecutive
-/// queries mostly share a cell, whose rows are found once; each row is a contiguous run whose
-/// distances are tested [`LANES`] at a time. `FOLDED`: rows may hold other cells' particles.
-fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool>(
-    grid: &NeighbourGrid,
-    queries: &[Vec3],
+/// What a build sums over each query's neighbours as it lists them, eight candidates at a time.
+trait LaneSum: Sync {
+    /// Whether there is a sum to take at all.
+    const ON: bool;
+    /// The summands of eight candidates at squared distances `r2` (lanes past `h` give 0).
+    fn lanes(&self, r2: f32x8) -> f32x8;
+}
+
+/// No sum: the plain lists.
+struct NoSum;
+
+impl LaneSum for NoSum {
+    const ON: bool = false;
+    #[inline(always)]
+    fn lanes(&self, _: f32x8) -> f32x8 {
+        f32x8::ZERO
+    }
+}
+
+/// The density kernel's sum `Σ_j W(r²_ij)`.
+struct KernelSum<K>(K);
+
+impl<K: PairKernel> LaneSum for KernelSum<K> {
+    const ON: bool = true;
+    #[inline(always)]
+    fn lanes(&self, r2: f32x8) -> f32x8 {
+        self.0.value_lanes(r2)
+    }
+}
+
+/// One chunk's share of a build: its queries (the sorted particles `first..` where the lists
+/// are of the grid's own particles), their ranges, their list and, if summing, their sums.
+struct Chunk<'a> {
+    queries: &'a [Vec3],
     first: usize,
-    ranges: &mut [[u32; 2]],
-    list: &mut Vec<u32>,
+    ranges: &'a mut [[u32; 2]],
+    list: &'a mut Vec<u32>,
+    sums: &'a mut [f32],
+}
+
+/// Lists the neighbours of every query of the chunk. Consecutive queries mostly share a cell,
+/// whose rows are found once; each row is a contiguous run whose distances are tested
+/// [`LANES`] at a time. `FOLDED`: rows may hold other cells' particles.
+fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool, S: LaneSum>(
+    grid: &NeighbourGrid,
+    chunk: Chunk,
+    sum: &S,
 ) {
     let h2 = grid.cell_size() * grid.cell_size();
     let c = grid.coordinates();
     let mut rows = Rows::default();
     let mut cell = None;
     let mut len = 0;
-    for (local, range) in ranges.iter_mut().enumerate() {
-        let (i, x) = (first + local, queries[local]);
+    for (local, range) in chunk.ranges.iter_mut().enumerate() {
+        let (i, x) = (chunk.first + local, chunk.queries[local]);
         let here = grid.cell_of(x);
         if cell != Some(here) {
             grid.rows_around(here, &mut rows);
             cell = Some(here);
         }
         let start = len;
+        let mut total = f32x8::ZERO;
         for row in rows.iter() {
             let (start, end) = (row.start as usize, row.end as usize);
             for base in (start..end).step_by(LANES) {
-                let mut mask = within_mask(x, h2, c, base);
+                let r2 = squared_distances(x, c, base);
+                let mut mask = r2.simd_lt(f32x8::splat(h2)).to_bitmask();
                 if end - base < LANES {
                     mask &= (1 << (end - base)) - 1;
                 }
@@ -171,11 +250,25 @@ fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool>(
                 if FOLDED {
                     mask = in_row(grid, row, base, mask);
                 }
-                len = append_lanes(list, len, base, mask);
+                if S::ON {
+                    total += only_lanes(sum.lanes(r2), mask);
+                }
+                len = append_lanes(chunk.list, len, base, mask);
             }
         }
         *range = [start as u32, len as u32];
+        if S::ON {
+            chunk.sums[local] = total.reduce_add();
+        }
     }
+}
+
+/// `values` with the lanes whose bit is clear in `mask` set to zero.
+#[inline(always)]
+fn only_lanes(values: f32x8, mask: u32) -> f32x8 {
+    let bits = u32x8::splat(1) << u32x8::from_array(LANE_OFFSETS);
+    let keep = (u32x8::splat(mask) & bits).simd_eq(bits);
+    f32x8::from_bits(values.to_bits() & keep)
 }
 
 /// `mask` without the particles that lie in other cells folded into the row's buckets. Every
@@ -210,11 +303,14 @@ fn append_lanes(list: &mut Vec<u32>, len: usize, base: usize, mask: u32) -> usiz
     len + k
 }
 
-/// Bit `l` set where sorted particle `base + l` lies strictly within `√h2` of `x`: the same
-/// test, with the same rounding, as [`super::within`] (`|x − x_k|²`, summed x, y, z in turn).
-/// The coordinates are padded past the last particle with points at infinity, never within.
+/// The lane numbers `0..LANES`.
+const LANE_OFFSETS: [u32; LANES] = [0, 1, 2, 3, 4, 5, 6, 7];
+
+/// `|x − x_k|²` (summed x, y, z in turn: the same rounding as [`super::within`]) of the sorted
+/// particles `k = base..base + LANES`. The coordinates are padded past the last particle with
+/// points at infinity, never within.
 #[inline(always)]
-fn within_mask(x: Vec3, h2: f32, c: &Coordinates, base: usize) -> u32 {
+fn squared_distances(x: Vec3, c: &Coordinates, base: usize) -> f32x8 {
     let lanes = |axis: &[f32]| -> f32x8 {
         let block: [f32; LANES] = axis[base..base + LANES]
             .try_into()
@@ -224,6 +320,5 @@ fn within_mask(x: Vec3, h2: f32, c: &Coordinates, base: usize) -> u32 {
     let dx = f32x8::splat(x.x) - lanes(&c.x);
     let dy = f32x8::splat(x.y) - lanes(&c.y);
     let dz = f32x8::splat(x.z) - lanes(&c.z);
-    let r2 = dx * dx + dy * dy + dz * dz;
-    r2.simd_lt(f32x8::splat(h2)).to_bitmask()
+    dx * dx + dy * dy + dz * dz
 }

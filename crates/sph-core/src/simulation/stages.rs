@@ -7,6 +7,7 @@ use super::workspace::Workspace;
 use crate::error::{Result, SphError};
 use crate::forces::SurfaceTensionModel;
 use crate::forces::surface_tension::akinci2013;
+use crate::kernel::Kernels;
 use crate::math::Vec3;
 use crate::neighbour::permute;
 use crate::solver::passes::{self, ForceInputs};
@@ -31,14 +32,13 @@ impl Stages for Simulation {
 
     fn find_neighbours(&mut self) {
         let ws = &mut self.ws;
-        sort_by_cell(ws, &self.positions);
+        sort_by_cell(ws, &self.positions, &self.kernels);
         permute(ws.grid.order(), &self.velocities, &mut ws.velocities);
         permute(ws.grid.order(), &self.ids, &mut ws.ids);
         if let Some(b) = &mut self.boundary_particles {
             b.update(&self.boundary, &ws.positions);
         }
         let n = ws.positions.len();
-        ws.densities.resize(n, 0.0);
         ws.pressures.resize(n, 0.0);
         ws.accelerations.resize(n, Vec3::ZERO);
         ws.next_positions.resize(n, Vec3::ZERO);
@@ -49,7 +49,6 @@ impl Stages for Simulation {
         let ws = &mut self.ws;
         let walls = self.boundary_particles.as_ref().map(|b| b.view());
         passes::densities(
-            &ws.lists,
             &ws.positions,
             &self.kernels,
             self.resolution.mass,
@@ -208,11 +207,19 @@ impl Stages for Simulation {
     }
 }
 
-/// Sorts the grid by `positions` (storage order) and lists neighbours of the sorted positions.
-fn sort_by_cell(ws: &mut Workspace, positions: &[Vec3]) {
+/// Sorts the grid by `positions` (storage order), lists neighbours of the sorted positions and
+/// leaves their kernel sums in the densities, which [`passes::densities`] completes.
+fn sort_by_cell(ws: &mut Workspace, positions: &[Vec3], kernels: &Kernels) {
     ws.grid.rebuild(positions);
     permute(ws.grid.order(), positions, &mut ws.positions);
-    ws.lists.build(&ws.grid, &ws.positions);
+    ws.densities.resize(ws.positions.len(), 0.0);
+    passes::neighbours_and_kernel_sums(
+        &ws.grid,
+        &ws.positions,
+        kernels,
+        &mut ws.lists,
+        &mut ws.densities,
+    );
 }
 
 impl Simulation {
@@ -222,15 +229,12 @@ impl Simulation {
     /// without it.
     pub fn refresh_densities(&mut self) {
         let ws = &mut self.ws;
-        sort_by_cell(ws, &self.positions);
+        sort_by_cell(ws, &self.positions, &self.kernels);
         if let Some(b) = &mut self.boundary_particles {
             b.update(&self.boundary, &ws.positions);
         }
-        let n = ws.positions.len();
-        ws.densities.resize(n, 0.0);
         let walls = self.boundary_particles.as_ref().map(|b| b.view());
         passes::densities(
-            &ws.lists,
             &ws.positions,
             &self.kernels,
             self.resolution.mass,

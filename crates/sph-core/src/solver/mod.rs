@@ -74,10 +74,10 @@ pub(crate) struct LastStep {
 pub(crate) trait Stages {
     /// What the last step left.
     fn last_step(&self) -> LastStep;
-    /// Neighbours: sorts the particles by cell, lists each one's neighbours and the boundary
-    /// samples near it.
+    /// Neighbours: sorts the particles by cell, lists each one's neighbours (summing their
+    /// kernel values as it goes) and the boundary samples near it.
     fn find_neighbours(&mut self);
-    /// `ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib`.
+    /// `ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib`, from the kernel sums the lists left.
     fn sum_densities(&mut self);
     /// `p_i` from `ρ_i` by the scene's state equation.
     fn apply_state_equation(&mut self);

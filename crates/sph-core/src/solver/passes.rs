@@ -16,62 +16,61 @@ use crate::forces::{
 };
 use crate::kernel::{Kernels, PairKernel, WithKernel};
 use crate::math::{Pose, Vec3};
-use crate::neighbour::NeighbourLists;
+use crate::neighbour::{NeighbourGrid, NeighbourLists};
 use crate::state_equation::{Monaghan1992Force, Muller2003Force, PressureForce};
 use rayon::prelude::*;
 
 /// Density by SPH summation with the density kernel, self included, plus the boundary samples'
-/// share (Akinci et al. 2012, eq. 6): `ρ_i = m (W(0) + Σ_j W_ij) + Σ_b Ψ_b W_ib`.
+/// share (Akinci et al. 2012, eq. 6): `ρ_i = m (W(0) + Σ_j W_ij) + Σ_b Ψ_b W_ib`. `rho` holds
+/// the fluid's kernel sums `Σ_j W_ij` on entry ([`NeighbourLists::build_with_kernel_sums`])
+/// and the densities on return.
 pub fn densities(
-    lists: &NeighbourLists,
     x: &[Vec3],
     k: &Kernels,
     mass: f32,
     boundary: Option<BoundaryView>,
-    out: &mut [f32],
+    rho: &mut [f32],
 ) {
-    k.density.dispatch(DensityPass {
-        lists,
-        x,
-        mass,
-        boundary,
-        out,
+    let w0 = k.density.value_r2(0.0);
+    rho.par_iter_mut().enumerate().for_each(|(i, rho)| {
+        let walls = boundary
+            .as_ref()
+            .map_or(0.0, |b| akinci2012::density(b, i, x[i], &k.density));
+        *rho = mass * (w0 + *rho) + walls;
     });
 }
 
-/// The density pass, compiled for each kernel.
-struct DensityPass<'a, 'b> {
-    lists: &'a NeighbourLists,
-    x: &'a [Vec3],
-    mass: f32,
-    boundary: Option<BoundaryView<'a>>,
-    out: &'b mut [f32],
+/// Builds `lists` for the sorted positions `x` and, in the same scan, leaves each particle's
+/// kernel sum `Σ_j W_ij` in `sums`, for [`densities`].
+pub fn neighbours_and_kernel_sums(
+    grid: &NeighbourGrid,
+    x: &[Vec3],
+    k: &Kernels,
+    lists: &mut NeighbourLists,
+    sums: &mut [f32],
+) {
+    k.density.dispatch(ListsWithSums {
+        grid,
+        x,
+        lists,
+        sums,
+    });
 }
 
-impl WithKernel for DensityPass<'_, '_> {
+/// [`neighbours_and_kernel_sums`], compiled for each kernel.
+struct ListsWithSums<'a> {
+    grid: &'a NeighbourGrid,
+    x: &'a [Vec3],
+    lists: &'a mut NeighbourLists,
+    sums: &'a mut [f32],
+}
+
+impl WithKernel for ListsWithSums<'_> {
     type Output = ();
 
     fn run<K: PairKernel>(self, w: K) {
-        let Self {
-            lists,
-            x,
-            mass,
-            boundary,
-            out,
-        } = self;
-        let w0 = w.value_r2(0.0);
-        out.par_iter_mut().enumerate().for_each(|(i, rho)| {
-            let xi = x[i];
-            let sum: f32 = lists
-                .of(i)
-                .iter()
-                .map(|&j| w.value_r2((xi - x[j as usize]).length_squared()))
-                .sum();
-            let walls = boundary
-                .as_ref()
-                .map_or(0.0, |b| akinci2012::density(b, i, xi, &w));
-            *rho = mass * (w0 + sum) + walls;
-        });
+        self.lists
+            .build_with_kernel_sums(self.grid, self.x, w, self.sums);
     }
 }
 
