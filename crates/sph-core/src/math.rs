@@ -5,6 +5,9 @@ pub use glam::Vec3;
 /// A rigid transform (rotation then translation), as parry uses it.
 pub use parry3d::math::Pose;
 
+mod lanes;
+pub use lanes::{LANES, Vec3x8};
+
 /// `parry3d::math::Vector` must be the same type as our `Vec3`; this fails to compile otherwise.
 const _: fn(parry3d::math::Vector) -> Vec3 = |v| v;
 

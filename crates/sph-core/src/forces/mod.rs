@@ -4,6 +4,7 @@
 
 pub(crate) mod artificial_viscosity;
 mod interaction;
+pub(crate) mod lanes;
 pub(crate) mod surface_tension;
 pub(crate) mod terms;
 mod viscosity;

@@ -4,6 +4,7 @@
 //! choice is checked by the compiler, not by a code.
 
 use super::SurfaceTension;
+pub(crate) use super::lanes::{LaneSums, Neighbours};
 use crate::boundary::BoundaryView;
 use crate::kernel::Kernels;
 use crate::kernel::PairKernel;
@@ -71,20 +72,34 @@ pub(crate) struct Constants<'a, K> {
     pub normals: &'a [Vec3],
 }
 
-/// A pressure force: its pair term and the walls' push.
+/// A pressure force: its pair term (one pair, and eight at once) and the walls' push.
 pub(crate) trait PressureTerm {
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums);
+    fn pair_lanes<K: PairKernel>(
+        c: &Constants<'_, K>,
+        own: &Own,
+        n: &Neighbours,
+        sums: &mut LaneSums,
+    );
     fn walls<K: PairKernel>(c: &Constants<'_, K>, own: &Own, b: &BoundaryView, sums: &mut Sums);
 }
 
-/// A viscosity: its pair term.
+/// A viscosity: its pair term, one pair and eight at once.
 pub(crate) trait ViscosityTerm {
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums);
+    fn pair_lanes<K: PairKernel>(
+        c: &Constants<'_, K>,
+        own: &Own,
+        n: &Neighbours,
+        sums: &mut LaneSums,
+    );
 }
 
 /// A surface tension: a sum of its own over the neighbours, then its share of the sums, and an
 /// acceleration (m/s²) of its own that the pass adds last.
 pub(crate) trait SurfaceTerm {
+    /// Whether the pass may take its pairs eight at a time: only where the term has no pairs.
+    const LANES: bool;
     type Sum: Copy;
     fn start<K: PairKernel>(c: &Constants<'_, K>, own: &Own) -> Self::Sum;
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sum: &mut Self::Sum);
@@ -98,15 +113,20 @@ impl PressureTerm for Off {
     #[inline(always)]
     fn pair<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbour, _: &mut Sums) {}
     #[inline(always)]
+    fn pair_lanes<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbours, _: &mut LaneSums) {}
+    #[inline(always)]
     fn walls<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &BoundaryView, _: &mut Sums) {}
 }
 
 impl ViscosityTerm for Off {
     #[inline(always)]
     fn pair<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbour, _: &mut Sums) {}
+    #[inline(always)]
+    fn pair_lanes<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbours, _: &mut LaneSums) {}
 }
 
 impl SurfaceTerm for Off {
+    const LANES: bool = true;
     type Sum = ();
     #[inline(always)]
     fn start<K: PairKernel>(_: &Constants<'_, K>, _: &Own) {}

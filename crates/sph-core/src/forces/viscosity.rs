@@ -1,9 +1,11 @@
 //! The viscosity force of Müller et al. (SCA 2003), eq. (14).
 
-use super::terms::{Constants, Neighbour, Own, Sums, ViscosityTerm};
+use super::terms::{Constants, LaneSums, Neighbour, Neighbours, Own, Sums, ViscosityTerm};
 use crate::kernel::PairKernel;
+use crate::math::Vec3x8;
 use crate::problems::Problems;
 use serde::{Deserialize, Serialize};
+use wide::f32x8;
 
 /// Viscosity `f = μ Σ m_j (v_j − v_i)/ρ_j ∇²W_visc` (Müller et al. 2003, eq. 14).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,5 +30,17 @@ impl ViscosityTerm for Muller2003Viscosity {
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums) {
         let lap_visc = c.kernels.viscosity.laplacian_at(n.d);
         sums.force += (n.v - own.v) * (c.mu_mass * lap_visc / n.rho);
+    }
+
+    #[inline(always)]
+    fn pair_lanes<K: PairKernel>(
+        c: &Constants<'_, K>,
+        own: &Own,
+        n: &Neighbours,
+        sums: &mut LaneSums,
+    ) {
+        let lap_visc = c.kernels.viscosity.laplacian_lanes(n.d);
+        let v_i = Vec3x8::splat(own.v);
+        sums.force += (n.v - v_i) * (f32x8::splat(c.mu_mass) * lap_visc / n.rho);
     }
 }

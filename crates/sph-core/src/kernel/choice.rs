@@ -1,7 +1,7 @@
 //! The kernel a scene sums density with and takes the pressure gradient of, chosen per scene.
 
 use super::{CubicSpline, Kernel, Poly6, WendlandC2};
-use crate::math::Vec3;
+use crate::math::{Vec3, Vec3x8};
 use serde::{Deserialize, Serialize};
 use wide::f32x8;
 
@@ -45,6 +45,9 @@ pub trait PairKernel: Copy + Send + Sync {
     /// [`PairKernel::value_r2`] of eight squared distances at once, each lane rounded as the
     /// scalar value is.
     fn value_lanes(&self, r2: f32x8) -> f32x8;
+    /// [`PairKernel::gradient_d`] of eight offsets at once (squared lengths `r2`, lengths `d`),
+    /// each lane rounded as the scalar gradient is.
+    fn gradient_lanes(&self, r: Vec3x8, r2: f32x8, d: f32x8) -> Vec3x8;
 }
 
 /// A computation that runs with the concrete kernel of a [`DensityKernel`]
@@ -70,6 +73,10 @@ impl PairKernel for Poly6 {
         let (h2, c) = self.lane_constants();
         let u = h2 - r2;
         r2.simd_lt(h2).select(c * u * u * u, f32x8::ZERO)
+    }
+    #[inline]
+    fn gradient_lanes(&self, r: Vec3x8, r2: f32x8, _: f32x8) -> Vec3x8 {
+        Poly6::gradient_lanes(self, r, r2)
     }
 }
 
@@ -97,6 +104,10 @@ impl PairKernel for CubicSpline {
         let beyond = q.simd_lt(one).select(outer, f32x8::ZERO);
         q.simd_le(f32x8::splat(0.5)).select(inner, beyond)
     }
+    #[inline]
+    fn gradient_lanes(&self, r: Vec3x8, _: f32x8, d: f32x8) -> Vec3x8 {
+        CubicSpline::gradient_lanes(self, r, d)
+    }
 }
 
 impl PairKernel for WendlandC2 {
@@ -120,6 +131,10 @@ impl PairKernel for WendlandC2 {
         let w = c * u * u * u * u * (f32x8::ONE + f32x8::splat(4.0) * q);
         q.simd_lt(f32x8::ONE).select(w, f32x8::ZERO)
     }
+    #[inline]
+    fn gradient_lanes(&self, r: Vec3x8, _: f32x8, d: f32x8) -> Vec3x8 {
+        WendlandC2::gradient_lanes(self, r, d)
+    }
 }
 
 impl PairKernel for DensityKernel {
@@ -137,6 +152,14 @@ impl PairKernel for DensityKernel {
             Self::Poly6(k) => k.value_lanes(r2),
             Self::CubicSpline(k) => k.value_lanes(r2),
             Self::WendlandC2(k) => k.value_lanes(r2),
+        }
+    }
+    #[inline]
+    fn gradient_lanes(&self, r: Vec3x8, r2: f32x8, d: f32x8) -> Vec3x8 {
+        match self {
+            Self::Poly6(k) => PairKernel::gradient_lanes(k, r, r2, d),
+            Self::CubicSpline(k) => PairKernel::gradient_lanes(k, r, r2, d),
+            Self::WendlandC2(k) => PairKernel::gradient_lanes(k, r, r2, d),
         }
     }
 }

@@ -2,6 +2,7 @@
 
 use super::{COINCIDENT, Kernel};
 use crate::math::Vec3;
+use crate::math::Vec3x8;
 use std::f32::consts::PI;
 use wide::f32x8;
 
@@ -76,6 +77,21 @@ impl Kernel for CubicSpline {
 }
 
 impl CubicSpline {
+    /// [`CubicSpline::gradient_at`] of eight offsets at once, each lane rounded as the scalar
+    /// one.
+    #[inline(always)]
+    pub fn gradient_lanes(&self, r: Vec3x8, d: f32x8) -> Vec3x8 {
+        let q = d * f32x8::splat(self.inv_h);
+        let k = f32x8::splat(self.derivative_coefficient);
+        let one = f32x8::ONE;
+        let inner = k * (f32x8::splat(18.0) * q * q - f32x8::splat(12.0) * q);
+        let outer = f32x8::splat(-6.0) * k * (one - q) * (one - q);
+        let beyond = q.simd_lt(one).select(outer, f32x8::ZERO);
+        let derivative = q.simd_le(f32x8::splat(0.5)).select(inner, beyond);
+        let apart = d.simd_gt(f32x8::splat(COINCIDENT * self.h));
+        r * apart.select(derivative / d, f32x8::ZERO)
+    }
+
     /// `1/h` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
     #[inline]
     pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {

@@ -2,6 +2,7 @@
 
 use super::Kernel;
 use crate::math::Vec3;
+use crate::math::Vec3x8;
 use std::f32::consts::PI;
 use wide::f32x8;
 
@@ -50,6 +51,14 @@ impl Poly6 {
             return 0.0;
         }
         -6.0 * self.coefficient * (self.h2 - r2) * (3.0 * self.h2 - 7.0 * r2)
+    }
+
+    /// [`Poly6::gradient_r2`] of eight offsets at once, each lane rounded as the scalar one.
+    #[inline(always)]
+    pub fn gradient_lanes(&self, r: Vec3x8, r2: f32x8) -> Vec3x8 {
+        let u = f32x8::splat(self.h2) - r2;
+        let g = f32x8::splat(-6.0 * self.coefficient) * u * u;
+        r * r2.simd_lt(f32x8::splat(self.h2)).select(g, f32x8::ZERO)
     }
 
     /// `h²` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].

@@ -2,7 +2,9 @@
 
 use super::{COINCIDENT, Kernel};
 use crate::math::Vec3;
+use crate::math::Vec3x8;
 use std::f32::consts::PI;
+use wide::f32x8;
 
 /// `W_spiky(r) = 15/(πh⁶) (h − r)³` for `r < h` (Müller et al. 2003, eq. 21).
 ///
@@ -33,6 +35,15 @@ impl Spiky {
         }
         let u = self.h - d;
         r * (-3.0 * self.coefficient * u * u / d)
+    }
+
+    /// [`Spiky::gradient_at`] of eight offsets at once, each lane rounded as the scalar one.
+    #[inline(always)]
+    pub fn gradient_lanes(&self, r: Vec3x8, d: f32x8) -> Vec3x8 {
+        let u = f32x8::splat(self.h) - d;
+        let g = f32x8::splat(-3.0 * self.coefficient) * u * u / d;
+        let inside = d.simd_lt(f32x8::splat(self.h)) & d.simd_gt(f32x8::splat(COINCIDENT * self.h));
+        r * inside.select(g, f32x8::ZERO)
     }
 
     /// `∇W = −3c (h − r)² r⃗/r`, from the offset and its squared length.

@@ -3,6 +3,7 @@
 use super::{COINCIDENT, Kernel};
 use crate::math::Vec3;
 use std::f32::consts::PI;
+use wide::f32x8;
 
 /// `W_visc(r) = 15/(2πh³) (−r³/2h³ + r²/h² + h/2r − 1)` for `r < h` (Müller et al. 2003, eq. 22),
 /// with `∇²W_visc(r) = 45/(πh⁶) (h − r)`.
@@ -32,6 +33,15 @@ impl ViscosityKernel {
             return 0.0;
         }
         self.laplacian_coefficient * (self.h - r)
+    }
+
+    /// [`ViscosityKernel::laplacian_at`] of eight distances at once, each lane rounded as the
+    /// scalar one.
+    #[inline(always)]
+    pub fn laplacian_lanes(&self, d: f32x8) -> f32x8 {
+        let h = f32x8::splat(self.h);
+        let lap = f32x8::splat(self.laplacian_coefficient) * (h - d);
+        d.simd_lt(h).select(lap, f32x8::ZERO)
     }
 }
 

@@ -2,6 +2,7 @@
 
 use super::{COINCIDENT, Kernel};
 use crate::math::Vec3;
+use crate::math::Vec3x8;
 use std::f32::consts::PI;
 use wide::f32x8;
 
@@ -60,6 +61,17 @@ impl Kernel for WendlandC2 {
 }
 
 impl WendlandC2 {
+    /// [`WendlandC2::gradient_at`] of eight offsets at once, each lane rounded as the scalar
+    /// one.
+    #[inline(always)]
+    pub fn gradient_lanes(&self, r: Vec3x8, d: f32x8) -> Vec3x8 {
+        let q = d * f32x8::splat(self.inv_h);
+        let u = f32x8::ONE - q;
+        let g = f32x8::splat(self.gradient_coefficient) * u * u * u;
+        let inside = q.simd_lt(f32x8::ONE) & q.simd_gt(f32x8::splat(COINCIDENT));
+        r * inside.select(g, f32x8::ZERO)
+    }
+
     /// `1/h` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
     #[inline]
     pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {

@@ -29,7 +29,7 @@ pub struct NeighbourGrid {
 
 /// Candidates the lists test at once: a row's coordinates are read this many at a time, so
 /// that the distance test compiles to vector instructions.
-pub(crate) const LANES: usize = 8;
+pub(crate) use crate::math::LANES;
 
 /// The sorted particles' coordinates, one array per axis (m), so that a row of candidates is
 /// tested [`LANES`] at a time; each axis is padded with `LANES` points at infinity.

@@ -8,17 +8,19 @@ use crate::boundary::{Boundary, akinci2012};
 use crate::forces::surface_tension::akinci2013::Akinci2013;
 use crate::forces::surface_tension::muller2003_colour_field::Muller2003ColourField;
 use crate::forces::terms::{
-    Constants, Neighbour, Off, Own, PressureTerm, Sums, SurfaceTerm, ViscosityTerm,
+    Constants, LaneSums, Neighbour, Neighbours, Off, Own, PressureTerm, Sums, SurfaceTerm,
+    ViscosityTerm,
 };
 use crate::forces::{
     Interaction, Muller2003Viscosity, SurfaceTension, SurfaceTensionModel, artificial_viscosity,
     monaghan_pi,
 };
 use crate::kernel::{Kernels, PairKernel, WithKernel};
-use crate::math::{Pose, Vec3};
+use crate::math::{LANES, Pose, Vec3, Vec3x8};
 use crate::neighbour::{NeighbourGrid, NeighbourLists};
 use crate::state_equation::{Monaghan1992Force, Muller2003Force, PressureForce};
 use rayon::prelude::*;
+use wide::f32x8;
 
 /// Density by SPH summation with the density kernel, self included, plus the boundary samples'
 /// share (Akinci et al. 2012, eq. 6): `ρ_i = m (W(0) + Σ_j W_ij) + Σ_b Ψ_b W_ib`. `rho` holds
@@ -210,9 +212,18 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm, K: Pair
             rho,
             p_over_rho2: input.p_over_rho2[i],
         };
-        let mut sums = Sums::default();
         let mut surface = S::start(&c, &own);
-        for &j in input.lists.of(i) {
+        let mut sums = if S::LANES && input.artificial.is_none() {
+            lane_sums::<P, V, K>(input, &c, &own)
+        } else {
+            Sums::default()
+        };
+        let scalar_pairs = if S::LANES && input.artificial.is_none() {
+            &[][..]
+        } else {
+            input.lists.of(i)
+        };
+        for &j in scalar_pairs {
             let j = j as usize;
             let r = x - input.positions[j];
             let r2 = r.length_squared();
@@ -245,6 +256,56 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm, K: Pair
         let external = input.interaction.map_or(Vec3::ZERO, |f| f.acceleration(x));
         *a = sums.force / rho + sums.acceleration + cohesion + input.gravity + external;
     });
+}
+
+/// The pair terms of particle `own.i` eight neighbours at a time, for a pass whose terms all
+/// have a lane form: the list's last block is padded with the particle itself, where every term
+/// gives zero. Each lane adds its own pairs in list order, and the lanes are added at the end.
+#[inline(always)]
+fn lane_sums<P: PressureTerm, V: ViscosityTerm, K: PairKernel>(
+    input: &ForceInputs,
+    c: &Constants<'_, K>,
+    own: &Own,
+) -> Sums {
+    let mut lanes = LaneSums::default();
+    let x_i = Vec3x8::splat(own.x);
+    for block in input.lists.of(own.i).chunks(LANES) {
+        let mut js = [own.i as u32; LANES];
+        js[..block.len()].copy_from_slice(block);
+        let n = gather(input, x_i, js);
+        P::pair_lanes(c, own, &n, &mut lanes);
+        V::pair_lanes(c, own, &n, &mut lanes);
+    }
+    Sums {
+        force: lanes.force.reduce_add(),
+        acceleration: lanes.acceleration.reduce_add(),
+    }
+}
+
+/// Neighbours `js` of the particle at `x_i` (in every lane), read into lanes.
+#[inline(always)]
+fn gather(input: &ForceInputs, x_i: Vec3x8, js: [u32; LANES]) -> Neighbours {
+    let r = x_i - Vec3x8::gather(input.positions, js);
+    let r2 = r.length_squared();
+    Neighbours {
+        r,
+        r2,
+        d: r2.sqrt(),
+        v: Vec3x8::gather(input.velocities, js),
+        p: gather_lanes(input.pressures, js),
+        rho: gather_lanes(input.densities, js),
+        p_over_rho2: gather_lanes(input.p_over_rho2, js),
+    }
+}
+
+/// `field[js[k]]` in lane `k`.
+#[inline(always)]
+fn gather_lanes(field: &[f32], js: [u32; LANES]) -> f32x8 {
+    let mut lanes = [0.0; LANES];
+    for k in 0..LANES {
+        lanes[k] = field[js[k] as usize];
+    }
+    f32x8::from_array(lanes)
 }
 
 fn constants<'a, K: PairKernel>(input: &ForceInputs<'a>, density: K) -> Constants<'a, K> {

@@ -2,8 +2,9 @@
 //! `a_i = −Σ_j m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij`, with the walls' push of Akinci et al. 2012.
 
 use crate::boundary::{BoundaryView, akinci2012};
-use crate::forces::terms::{Constants, Neighbour, Own, PressureTerm, Sums};
+use crate::forces::terms::{Constants, LaneSums, Neighbour, Neighbours, Own, PressureTerm, Sums};
 use crate::kernel::PairKernel;
+use wide::f32x8;
 
 /// The pressure term with the density kernel's gradient: an acceleration.
 pub(crate) struct Monaghan1992Force;
@@ -13,6 +14,18 @@ impl PressureTerm for Monaghan1992Force {
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums) {
         let grad = c.density.gradient_d(n.r, n.r2, n.d);
         sums.acceleration += grad * (-c.mass * (own.p_over_rho2 + n.p_over_rho2));
+    }
+
+    #[inline(always)]
+    fn pair_lanes<K: PairKernel>(
+        c: &Constants<'_, K>,
+        own: &Own,
+        n: &Neighbours,
+        sums: &mut LaneSums,
+    ) {
+        let grad = c.density.gradient_lanes(n.r, n.r2, n.d);
+        let own_term = f32x8::splat(own.p_over_rho2);
+        sums.acceleration += grad * (f32x8::splat(-c.mass) * (own_term + n.p_over_rho2));
     }
 
     #[inline(always)]

@@ -2,9 +2,10 @@
 //! and the spiky pressure force (eq. 10).
 
 use crate::boundary::{BoundaryView, akinci2012};
-use crate::forces::terms::{Constants, Neighbour, Own, PressureTerm, Sums};
+use crate::forces::terms::{Constants, LaneSums, Neighbour, Neighbours, Own, PressureTerm, Sums};
 use crate::kernel::PairKernel;
 use serde::{Deserialize, Serialize};
+use wide::f32x8;
 
 /// `p = k(ρ − ρ₀)` (Müller et al. 2003, eq. 12, Desbrun's offset form), clamped at zero
 /// unless `allow_negative` is set.
@@ -65,6 +66,19 @@ impl PressureTerm for Muller2003Force {
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums) {
         let grad_spiky = c.kernels.spiky.gradient_at(n.r, n.d);
         sums.force += grad_spiky * (-c.mass * (own.p + n.p) / (2.0 * n.rho));
+    }
+
+    #[inline(always)]
+    fn pair_lanes<K: PairKernel>(
+        c: &Constants<'_, K>,
+        own: &Own,
+        n: &Neighbours,
+        sums: &mut LaneSums,
+    ) {
+        let grad_spiky = c.kernels.spiky.gradient_lanes(n.r, n.d);
+        let p_i = f32x8::splat(own.p);
+        sums.force +=
+            grad_spiky * (f32x8::splat(-c.mass) * (p_i + n.p) / (f32x8::splat(2.0) * n.rho));
     }
 
     /// The walls push with the gradient the fluid pushes with: the spiky one (with the density

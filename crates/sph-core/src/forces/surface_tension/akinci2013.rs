@@ -40,6 +40,7 @@ pub(crate) fn normals(
 pub(crate) struct Akinci2013;
 
 impl SurfaceTerm for Akinci2013 {
+    const LANES: bool = false;
     type Sum = Vec3;
 
     #[inline(always)]

@@ -39,6 +39,7 @@ impl ColourField {
 pub(crate) struct Muller2003ColourField;
 
 impl SurfaceTerm for Muller2003ColourField {
+    const LANES: bool = false;
     type Sum = ColourField;
 
     #[inline(always)]

@@ -1,0 +1,33 @@
+//! Eight neighbour pairs at once: the acceleration pass's pair terms on `wide::f32x8` lanes,
+//! for the terms that have a lane form (the pressure forces and Müller's viscosity). A
+//! particle's list is read eight entries at a time; a list whose length is not a multiple of
+//! eight is padded with the particle itself, whose offset is zero, so that every term gives
+//! exactly zero there (as each does for a coincident pair).
+
+use crate::math::Vec3x8;
+use wide::f32x8;
+
+/// Eight neighbours `j` of one particle `i`: the lane form of
+/// [`crate::forces::terms::Neighbour`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Neighbours {
+    /// `x_i − x_j` (m), its squared length (m²) and its length (m).
+    pub r: Vec3x8,
+    pub r2: f32x8,
+    pub d: f32x8,
+    /// Velocity (m/s), pressure (Pa), density (kg/m³) and `p/ρ²` (m⁵/(kg s²)).
+    pub v: Vec3x8,
+    pub p: f32x8,
+    pub rho: f32x8,
+    pub p_over_rho2: f32x8,
+}
+
+/// The lane form of [`crate::forces::terms::Sums`]: each lane adds its own pairs, and the
+/// lanes are added once per particle.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct LaneSums {
+    /// Force density, N/m³.
+    pub force: Vec3x8,
+    /// Acceleration, m/s².
+    pub acceleration: Vec3x8,
+}
