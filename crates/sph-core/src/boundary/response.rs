@@ -1,7 +1,7 @@
 //! The collision response of Müller et al. (SCA 2003), section 4.4: project the particle back to
 //! the surface and reflect its normal velocity relative to the wall.
 
-use super::{Collider, Side};
+use super::{Collider, Shape, Side};
 use crate::error::{FieldErrors, SphError};
 use crate::math::{Pose, Vec3};
 use parry3d::shape::SharedShape;
@@ -19,6 +19,9 @@ struct Active {
     bounded: bool,
     local_min: Vec3,
     local_max: Vec3,
+    /// A box container: its inside is its bounding box, and a particle at least its radius
+    /// from every face touches nothing, which needs no projection to tell.
+    box_container: bool,
 }
 
 /// All colliders of a simulation, with their current poses.
@@ -43,6 +46,8 @@ impl Boundary {
                 Ok(shape) => {
                     let aabb = shape.compute_local_aabb();
                     active.push(Active {
+                        box_container: matches!(c.shape, Shape::Cuboid { .. })
+                            && c.side == Side::Container,
                         bounded: c.shape.bounded_query(),
                         local_min: aabb.mins,
                         local_max: aabb.maxs,
@@ -159,6 +164,10 @@ impl Boundary {
 /// projection resolves only the nearest, so a few rounds settle it against all of them.
 const ROUNDS: usize = 3;
 
+/// The share of a particle's radius by which [`Active::clear_inside`] errs on the side of
+/// projecting: 1e-3 of a millimetre radius is 1e-6 m, ten times a metre-sized box's rounding.
+const INTERIOR_SLACK: f32 = 1e-3;
+
 impl Active {
     #[inline]
     fn resolve(&self, pose: &Pose, radius: f32, search: f32, x: &mut Vec3, v: &mut Vec3) -> bool {
@@ -183,6 +192,9 @@ impl Active {
         v: &mut Vec3,
     ) -> bool {
         let local = pose.inverse_transform_point(*x);
+        if self.box_container && self.clear_inside(local, radius) {
+            return false;
+        }
         let margin = Vec3::splat(radius + search);
         let near_box = local.cmpge(self.local_min - margin).all()
             && local.cmple(self.local_max + margin).all();
@@ -223,6 +235,15 @@ impl Active {
         true
     }
 
+    /// Whether `local` lies inside the box farther than `radius` from every face, with a slack
+    /// far above the projection's rounding, so that only particles the projection would leave
+    /// alone are skipped.
+    #[inline]
+    fn clear_inside(&self, local: Vec3, radius: f32) -> bool {
+        let clear = Vec3::splat(radius * (1.0 + INTERIOR_SLACK));
+        local.cmpgt(self.local_min + clear).all() && local.cmplt(self.local_max - clear).all()
+    }
+
     /// The surface normal pointing out of the shape at the projection of `local`.
     fn outward_normal(&self, local: Vec3, surface: Vec3, inside: bool) -> Option<Vec3> {
         let offset = local - surface;
@@ -236,5 +257,47 @@ impl Active {
             .feature_normal_at_point(p.subshape, feature, p.point)
             .map(|n| n.normalize_or_zero())
             .filter(|n| *n != Vec3::ZERO)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::splitmix64;
+
+    /// The box shortcut skips only particles the projection leaves alone: points all over a
+    /// rotated tank and just past its walls, at radii from a tenth of a millimetre to 5 cm,
+    /// end where the full projection puts them, with the same velocity and contact.
+    #[test]
+    fn the_box_shortcut_changes_no_projection() {
+        let mut tank = Collider::tank(Vec3::new(-0.3, 0.0, -0.2), Vec3::new(0.5, 0.4, 0.6));
+        tank.rotation = Vec3::new(0.0, 0.3, 0.0);
+        let boundary = Boundary::new(&[tank]).expect("a valid tank");
+        let shortcut = &boundary.colliders[0];
+        assert!(shortcut.box_container);
+        let full = Active {
+            box_container: false,
+            ..shortcut.clone()
+        };
+        let pose = shortcut.pose;
+        let mut state = 15;
+        let mut unit = || (splitmix64(&mut state) >> 40) as f32 / (1u64 << 24) as f32;
+        let mut skipped = 0;
+        for _ in 0..20_000 {
+            let local = Vec3::new(unit(), unit(), unit()) * 1.1 - Vec3::splat(0.05);
+            let corner = Vec3::new(-0.4, -0.2, -0.4);
+            let x0 = pose.transform_point(corner + local * Vec3::new(0.8, 0.4, 0.8));
+            let v0 = Vec3::new(unit() - 0.5, unit() - 0.5, unit() - 0.5);
+            let radius = 1e-4 + 0.05 * unit();
+            let (mut xa, mut va, mut xb, mut vb) = (x0, v0, x0, v0);
+            let a = shortcut.resolve(&pose, radius, 0.01, &mut xa, &mut va);
+            let b = full.resolve(&pose, radius, 0.01, &mut xb, &mut vb);
+            assert_eq!((a, xa, va), (b, xb, vb), "at {x0} with radius {radius}");
+            skipped += usize::from(shortcut.clear_inside(pose.inverse_transform_point(x0), radius));
+        }
+        assert!(
+            skipped > 5_000,
+            "the shortcut is taken ({skipped} of 20,000)"
+        );
     }
 }
