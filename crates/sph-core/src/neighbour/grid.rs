@@ -146,8 +146,8 @@ impl NeighbourGrid {
         }
     }
 
-    /// The cell `x` falls in, clamped into the grid.
-    #[inline]
+    /// The cell `x` falls in, clamped into the grid (inlined: the lists ask it for every query).
+    #[inline(always)]
     pub(crate) fn cell_of(&self, x: Vec3) -> [i64; 3] {
         self.layout.cell_of(x)
     }
@@ -276,7 +276,7 @@ struct Layout {
 
 impl Layout {
     /// The cell of `p`, clamped into the grid.
-    #[inline]
+    #[inline(always)]
     fn cell_of(&self, p: Vec3) -> [i64; 3] {
         let c = (p - self.origin) * self.inv_h;
         // Truncation is the floor wherever the clamp keeps the value (v ≥ 0), and cheaper.
