@@ -1,8 +1,10 @@
 //! Eight neighbour pairs at once: the acceleration pass's pair terms on `wide::f32x8` lanes,
 //! for the terms that have a lane form (the pressure forces and Müller's viscosity). A
 //! particle's list is read eight entries at a time; a list whose length is not a multiple of
-//! eight is padded with the particle itself, whose offset is zero, so that every term gives
-//! exactly zero there (as each does for a coincident pair).
+//! eight is padded with the particle itself, where every term gives exactly zero: the pressure
+//! gradients vanish at zero offset, and the viscosity's velocity difference is `v_i − v_i`.
+//! (Only values that overflow, such as a pressure near `f32::MAX`, make it 0·∞ = NaN there,
+//! where the pair-by-pair loop gives ±∞: the step refuses either.)
 
 use crate::math::Vec3x8;
 use wide::f32x8;

@@ -48,7 +48,7 @@ impl Stages for Simulation {
     fn sum_densities(&mut self) {
         let ws = &mut self.ws;
         let walls = self.boundary_particles.as_ref().map(|b| b.view());
-        passes::densities(
+        passes::densities_from_kernel_sums(
             &ws.positions,
             &self.kernels,
             self.resolution.mass,
@@ -208,7 +208,7 @@ impl Stages for Simulation {
 }
 
 /// Sorts the grid by `positions` (storage order), lists neighbours of the sorted positions and
-/// leaves their kernel sums in the densities, which [`passes::densities`] completes.
+/// leaves their kernel sums in the densities, which [`passes::densities_from_kernel_sums`] completes.
 fn sort_by_cell(ws: &mut Workspace, positions: &[Vec3], kernels: &Kernels) {
     ws.grid.rebuild(positions);
     permute(ws.grid.order(), positions, &mut ws.positions);
@@ -234,7 +234,7 @@ impl Simulation {
             b.update(&self.boundary, &ws.positions);
         }
         let walls = self.boundary_particles.as_ref().map(|b| b.view());
-        passes::densities(
+        passes::densities_from_kernel_sums(
             &ws.positions,
             &self.kernels,
             self.resolution.mass,
