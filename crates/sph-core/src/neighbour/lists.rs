@@ -284,9 +284,9 @@ fn in_row(grid: &NeighbourGrid, row: &Row, base: usize, mask: u32) -> u32 {
 }
 
 /// Writes `base + l` for every set bit `l` of `mask` at `list[len..]` and returns the new
-/// length. Every lane is written and the length advanced by its bit, with no branch on the
-/// mask: in a fluid that has lost its initial lattice, which candidates are neighbours is as
-/// good as random, and a loop over the set bits was mispredicted at nearly every vector (the
+/// length: the set bits' lanes, packed by a table, in one vector store, with no branch on the
+/// mask (in a fluid that has lost its initial lattice, which candidates are neighbours is as
+/// good as random, and a loop over the set bits was mispredicted at nearly every vector: the
 /// lists took 2.5 times as long on the same particles disordered). The list keeps `LANES`
 /// slots of slack past its length; only the ranges say where the lists end.
 #[inline(always)]
@@ -294,13 +294,29 @@ fn append_lanes(list: &mut Vec<u32>, len: usize, base: usize, mask: u32) -> usiz
     if list.len() < len + LANES {
         list.resize(len + LANES, 0);
     }
-    let slots = &mut list[len..len + LANES];
-    let mut k = 0;
-    for l in 0..LANES {
-        slots[k & (LANES - 1)] = (base + l) as u32;
-        k += (mask >> l) as usize & 1;
+    let packed = u32x8::splat(base as u32) + u32x8::from_array(SET_LANES[mask as u8 as usize]);
+    list[len..len + LANES].copy_from_slice(&packed.to_array());
+    len + mask.count_ones() as usize
+}
+
+/// `SET_LANES[m]` lists the set bits of the eight-bit mask `m` in order, then zeros.
+static SET_LANES: [[u32; LANES]; 1 << LANES] = set_lanes();
+
+const fn set_lanes() -> [[u32; LANES]; 1 << LANES] {
+    let mut table = [[0; LANES]; 1 << LANES];
+    let mut mask = 0;
+    while mask < 1 << LANES {
+        let (mut lane, mut k) = (0, 0);
+        while lane < LANES {
+            if mask & (1 << lane) != 0 {
+                table[mask][k] = lane as u32;
+                k += 1;
+            }
+            lane += 1;
+        }
+        mask += 1;
     }
-    len + k
+    table
 }
 
 /// The lane numbers `0..LANES`.
