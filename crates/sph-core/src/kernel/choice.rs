@@ -70,9 +70,7 @@ impl PairKernel for Poly6 {
     }
     #[inline]
     fn value_lanes(&self, r2: f32x8) -> f32x8 {
-        let (h2, c) = self.lane_constants();
-        let u = h2 - r2;
-        r2.simd_lt(h2).select(c * u * u * u, f32x8::ZERO)
+        Poly6::value_lanes(self, r2)
     }
     #[inline]
     fn gradient_lanes(&self, r: Vec3x8, r2: f32x8, _: f32x8) -> Vec3x8 {
@@ -80,62 +78,36 @@ impl PairKernel for Poly6 {
     }
 }
 
-impl PairKernel for CubicSpline {
-    #[inline]
-    fn value_r2(&self, r2: f32) -> f32 {
-        self.value(r2.sqrt())
-    }
-    #[inline]
-    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
-        self.gradient(r)
-    }
-    #[inline]
-    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
-        self.gradient_at(r, d)
-    }
-    #[inline]
-    fn value_lanes(&self, r2: f32x8) -> f32x8 {
-        let (inv_h, c) = self.lane_constants();
-        let q = r2.sqrt() * inv_h;
-        let one = f32x8::ONE;
-        let inner = c * (f32x8::splat(6.0) * (q * q * q - q * q) + one);
-        let u = one - q;
-        let outer = c * f32x8::splat(2.0) * u * u * u;
-        let beyond = q.simd_lt(one).select(outer, f32x8::ZERO);
-        q.simd_le(f32x8::splat(0.5)).select(inner, beyond)
-    }
-    #[inline]
-    fn gradient_lanes(&self, r: Vec3x8, _: f32x8, d: f32x8) -> Vec3x8 {
-        CubicSpline::gradient_lanes(self, r, d)
-    }
+/// The kernels written in the distance `r`: a square root per pair, and the gradient from the
+/// distance where the pass has it.
+macro_rules! radial_pair_kernel {
+    ($($kernel:ty),*) => {$(
+        impl PairKernel for $kernel {
+            #[inline]
+            fn value_r2(&self, r2: f32) -> f32 {
+                self.value(r2.sqrt())
+            }
+            #[inline]
+            fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
+                self.gradient(r)
+            }
+            #[inline]
+            fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
+                self.gradient_at(r, d)
+            }
+            #[inline]
+            fn value_lanes(&self, r2: f32x8) -> f32x8 {
+                <$kernel>::value_lanes(self, r2)
+            }
+            #[inline]
+            fn gradient_lanes(&self, r: Vec3x8, _: f32x8, d: f32x8) -> Vec3x8 {
+                <$kernel>::gradient_lanes(self, r, d)
+            }
+        }
+    )*};
 }
 
-impl PairKernel for WendlandC2 {
-    #[inline]
-    fn value_r2(&self, r2: f32) -> f32 {
-        self.value(r2.sqrt())
-    }
-    #[inline]
-    fn gradient_r2(&self, r: Vec3, _: f32) -> Vec3 {
-        self.gradient(r)
-    }
-    #[inline]
-    fn gradient_d(&self, r: Vec3, _: f32, d: f32) -> Vec3 {
-        self.gradient_at(r, d)
-    }
-    #[inline]
-    fn value_lanes(&self, r2: f32x8) -> f32x8 {
-        let (inv_h, c) = self.lane_constants();
-        let q = r2.sqrt() * inv_h;
-        let u = f32x8::ONE - q;
-        let w = c * u * u * u * u * (f32x8::ONE + f32x8::splat(4.0) * q);
-        q.simd_lt(f32x8::ONE).select(w, f32x8::ZERO)
-    }
-    #[inline]
-    fn gradient_lanes(&self, r: Vec3x8, _: f32x8, d: f32x8) -> Vec3x8 {
-        WendlandC2::gradient_lanes(self, r, d)
-    }
-}
+radial_pair_kernel!(CubicSpline, WendlandC2);
 
 impl PairKernel for DensityKernel {
     #[inline]

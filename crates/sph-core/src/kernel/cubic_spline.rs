@@ -92,10 +92,18 @@ impl CubicSpline {
         r * apart.select(derivative / d, f32x8::ZERO)
     }
 
-    /// `1/h` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
-    #[inline]
-    pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {
-        (f32x8::splat(self.inv_h), f32x8::splat(self.coefficient))
+    /// [`Kernel::value`] of eight squared distances at once, each lane rounded as the scalar
+    /// one.
+    #[inline(always)]
+    pub fn value_lanes(&self, r2: f32x8) -> f32x8 {
+        let c = f32x8::splat(self.coefficient);
+        let q = r2.sqrt() * f32x8::splat(self.inv_h);
+        let one = f32x8::ONE;
+        let inner = c * (f32x8::splat(6.0) * (q * q * q - q * q) + one);
+        let u = one - q;
+        let outer = c * f32x8::splat(2.0) * u * u * u;
+        let beyond = q.simd_lt(one).select(outer, f32x8::ZERO);
+        q.simd_le(f32x8::splat(0.5)).select(inner, beyond)
     }
 
     /// [`Kernel::gradient`] for an offset `r` whose length `d = |r|` (m) is known already.

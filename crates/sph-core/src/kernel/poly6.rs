@@ -61,10 +61,13 @@ impl Poly6 {
         r * r2.simd_lt(f32x8::splat(self.h2)).select(g, f32x8::ZERO)
     }
 
-    /// `h²` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
-    #[inline]
-    pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {
-        (f32x8::splat(self.h2), f32x8::splat(self.coefficient))
+    /// [`Poly6::value_r2`] of eight squared distances at once, each lane rounded as the scalar
+    /// one.
+    #[inline(always)]
+    pub fn value_lanes(&self, r2: f32x8) -> f32x8 {
+        let (h2, c) = (f32x8::splat(self.h2), f32x8::splat(self.coefficient));
+        let u = h2 - r2;
+        r2.simd_lt(h2).select(c * u * u * u, f32x8::ZERO)
     }
 }
 

@@ -72,10 +72,15 @@ impl WendlandC2 {
         r * inside.select(g, f32x8::ZERO)
     }
 
-    /// `1/h` and the coefficient in every lane, for [`super::PairKernel::value_lanes`].
-    #[inline]
-    pub(super) fn lane_constants(&self) -> (f32x8, f32x8) {
-        (f32x8::splat(self.inv_h), f32x8::splat(self.coefficient))
+    /// [`Kernel::value`] of eight squared distances at once, each lane rounded as the scalar
+    /// one.
+    #[inline(always)]
+    pub fn value_lanes(&self, r2: f32x8) -> f32x8 {
+        let c = f32x8::splat(self.coefficient);
+        let q = r2.sqrt() * f32x8::splat(self.inv_h);
+        let u = f32x8::ONE - q;
+        let w = c * u * u * u * u * (f32x8::ONE + f32x8::splat(4.0) * q);
+        q.simd_lt(f32x8::ONE).select(w, f32x8::ZERO)
     }
 
     /// [`Kernel::gradient`] for an offset `r` whose length `d = |r|` (m) is known already.
