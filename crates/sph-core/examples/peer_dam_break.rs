@@ -9,7 +9,8 @@
 //! SPlisHSPlasH's "Standard viscosity" of the harness, ν = 0.01 m²/s, as μ = ρ₀ν = 10 Pa·s.
 //! The timed region is the steps alone. Each run prints steps, wall seconds, milliseconds per
 //! step, particle-steps per second, the mean over steps of the mean compression
-//! `max(ρ/ρ₀ − 1, 0)`, and the front (largest x) at the first step ending at or after
+//! `max(ρ/ρ₀ − 1, 0)`, the mean iterations per step of the density and the divergence solve
+//! (SPlisHSPlasH's log gives the first as `mean_solver_iters`), and the front (largest x) at the first step ending at or after
 //! 0.1, 0.2, 0.3 and 0.4 s; then the median run by wall time.
 
 use sph_core::forces::Viscosity;
@@ -30,6 +31,8 @@ struct Run {
     steps: u64,
     wall: f64,
     mean_error: f64,
+    /// Mean iterations per step of the density and the divergence solve.
+    iterations: [f64; 2],
     fronts: Vec<f32>,
 }
 
@@ -59,11 +62,15 @@ fn substep(sim: &mut Simulation, target: f64) {
 fn run(per_side: usize) -> Run {
     let mut sim = Simulation::new(scene(per_side)).expect("the scene is valid");
     let (mut wall, mut error_sum, mut fronts) = (0.0, 0.0, Vec::new());
+    let mut iterations = [0.0; 2];
     while sim.time() < SECONDS {
         let start = Instant::now();
         substep(&mut sim, SECONDS);
         wall += start.elapsed().as_secs_f64();
-        error_sum += f64::from(sim.diagnostics().mean_density_error);
+        let d = sim.diagnostics();
+        error_sum += f64::from(d.mean_density_error);
+        iterations[0] += f64::from(d.pressure_solve.iterations);
+        iterations[1] += f64::from(d.divergence_solve.iterations);
         while fronts.len() < FRONT_TIMES.len() && sim.time() >= FRONT_TIMES[fronts.len()] - 1e-9 {
             fronts.push(sim.positions().iter().map(|p| p.x).fold(0.0, f32::max));
         }
@@ -75,6 +82,7 @@ fn run(per_side: usize) -> Run {
         steps,
         wall,
         mean_error: error_sum / steps as f64,
+        iterations: iterations.map(|n| n / steps as f64),
         fronts,
     }
 }
@@ -92,7 +100,7 @@ fn per_side(arg: &str) -> usize {
 fn print(label: &str, r: &Run) {
     let fronts: Vec<String> = r.fronts.iter().map(|f| format!("{f:.3}")).collect();
     println!(
-        "{label}sphfluid dfsph N={} nb={} steps={} wall={:.2}s ms/step={:.2} pstep/s={:.3e} err_avg={:.2e} fronts=[{}]",
+        "{label}sphfluid dfsph N={} nb={} steps={} wall={:.2}s ms/step={:.2} pstep/s={:.3e} err_avg={:.2e} iterations={:.2}/{:.2} fronts=[{}]",
         r.particles,
         r.boundary,
         r.steps,
@@ -100,6 +108,8 @@ fn print(label: &str, r: &Run) {
         1e3 * r.wall / r.steps as f64,
         (r.particles as f64 * r.steps as f64) / r.wall,
         r.mean_error,
+        r.iterations[0],
+        r.iterations[1],
         fronts.join(", ")
     );
 }

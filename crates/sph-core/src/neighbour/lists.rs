@@ -3,7 +3,7 @@
 use super::grid::{Coordinates, LANES, Row};
 use super::{NeighbourGrid, Rows};
 use crate::kernel::PairKernel;
-use crate::math::Vec3;
+use crate::math::{Vec3, Vec3x8};
 use rayon::iter::Either;
 use rayon::prelude::*;
 use wide::{f32x8, u32x8};
@@ -96,55 +96,58 @@ impl NeighbourLists {
         &self.chunks[i / CHUNK][start as usize..end as usize]
     }
 
-    /// Fills `out` with `f(i, j)` for every pair (sorted particle `i`, its `k`-th neighbour
-    /// `j`), laid out as the lists are, in parallel; reuses `out`'s storage.
-    pub fn fill_pairs<T: Copy + Default + Send>(
-        &self,
-        out: &mut PairValues<T>,
-        f: impl Fn(usize, usize) -> T + Sync,
-    ) {
-        let mut none = vec![(); self.len()];
-        self.fill_pairs_then(out, &mut none, f, |_, _, _| {});
+    /// Sorted particle `i`'s neighbours [`LANES`] at a time, the last block padded with `i`
+    /// itself: a pair pass whose terms vanish at zero offset reads every block whole. Full
+    /// blocks are read as they stand; a copy of a slice of any length compiles to a call to
+    /// `memcpy`, which cost more than the pair terms when every block took it.
+    #[inline(always)]
+    pub fn blocks_of(&self, i: usize) -> impl Iterator<Item = [u32; LANES]> + '_ {
+        self.of(i).chunks(LANES).map(move |block| {
+            block.try_into().unwrap_or_else(|_| {
+                let mut js = [i as u32; LANES];
+                js[..block.len()].copy_from_slice(block);
+                js
+            })
+        })
     }
 
-    /// [`NeighbourLists::fill_pairs`], and in the same pass, once particle `i`'s values are
-    /// filled, `then(i, its values, &mut per_particle[i])`: a per-particle result of the pair
-    /// values is made while they are still in cache.
+    /// Fills `out` with the vectors `f(i, js)` gives for each block `js` of
+    /// [`NeighbourLists::blocks_of`] (lane `k` for neighbour `js[k]`), laid out pair by pair as
+    /// the lists are, in parallel, reusing `out`'s storage; and once particle `i`'s pairs are
+    /// filled, calls `then(i, its values, &mut per_particle[i])`, while they are in cache.
     ///
     /// # Panics
     /// If `per_particle` does not hold one slot per particle of the lists.
-    pub fn fill_pairs_then<T: Copy + Default + Send, U: Send>(
+    pub fn fill_pairs_then<U: Send>(
         &self,
-        out: &mut PairValues<T>,
+        out: &mut PairValues<Vec3>,
         per_particle: &mut [U],
-        f: impl Fn(usize, usize) -> T + Sync,
-        then: impl Fn(usize, &[T], &mut U) + Sync,
+        f: impl Fn(usize, [u32; LANES]) -> Vec3x8 + Sync,
+        then: impl Fn(usize, &[Vec3], &mut U) + Sync,
     ) {
         assert_eq!(per_particle.len(), self.len(), "one slot per particle");
         out.chunks.resize_with(self.chunks.len(), Vec::new);
         out.chunks
             .par_iter_mut()
-            .zip(self.chunks.par_iter())
             .zip(per_particle.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(c, ((values, list), slots))| {
+            .for_each(|(c, (values, slots))| {
                 values.clear();
                 for (k, slot) in slots.iter_mut().enumerate() {
                     let i = c * CHUNK + k;
-                    let [start, end] = self.ranges[i];
                     let first = values.len();
-                    values.extend(
-                        list[start as usize..end as usize]
-                            .iter()
-                            .map(|&j| f(i, j as usize)),
-                    );
+                    for (js, block) in self.blocks_of(i).zip(self.of(i).chunks(LANES)) {
+                        let v = f(i, js);
+                        let (x, y, z) = (v.x.to_array(), v.y.to_array(), v.z.to_array());
+                        values.extend((0..block.len()).map(|l| Vec3::new(x[l], y[l], z[l])));
+                    }
                     then(i, &values[first..], slot);
                 }
             });
     }
 
-    /// The values of `values` (filled by [`NeighbourLists::fill_pairs`]) for the pairs of sorted
-    /// particle `i`, in the order of [`NeighbourLists::of`].
+    /// The values of `values` (filled by [`NeighbourLists::fill_pairs_then`]) for the pairs of
+    /// sorted particle `i`, in the order of [`NeighbourLists::of`].
     #[inline]
     pub fn pairs_of<'a, T>(&self, values: &'a PairValues<T>, i: usize) -> &'a [T] {
         let [start, end] = self.ranges[i];

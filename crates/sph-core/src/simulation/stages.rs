@@ -345,12 +345,19 @@ impl Simulation {
                 .zip(&ws.densities)
                 .map(|(p, rho)| m * p / (rho * rho)),
         );
-        self.collider_forces = b.forces(
-            self.boundary.len(),
-            &ws.positions,
-            &ws.force_weights,
-            &self.kernels.density,
-        );
+        let count = self.boundary.len();
+        let summed = self.scene.pressure.dfsph().and_then(|_| {
+            let walls = &ws.dfsph.geometry.particles;
+            b.forces_from_gradient_sums(count, |i| walls[i].wall_gradient, &ws.force_weights)
+        });
+        self.collider_forces = summed.unwrap_or_else(|| {
+            b.forces(
+                count,
+                &ws.positions,
+                &ws.force_weights,
+                &self.kernels.density,
+            )
+        });
     }
 
     fn remove_outside_kill_box(&mut self) {
@@ -430,5 +437,39 @@ impl Simulation {
             0.5 * m * passes::deterministic_sum(&self.velocities, |v| v.length_squared() as f64);
         self.diagnostics.max_speed = passes::max_length(&self.velocities);
         self.diagnostics.particles = self.positions.len();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Simulation;
+    use crate::presets::dfsph_dam_break;
+
+    /// DFSPH sums the walls' reaction from the gradient sums its factors keep; it must equal
+    /// the walk over every sample pair that the other solvers take, to rounding (the same
+    /// products, added in another order).
+    #[test]
+    fn collider_forces_from_the_gradient_sums_match_the_walk_over_the_samples() {
+        let mut sim = Simulation::new(dfsph_dam_break(0.4 / 8.0)).expect("the preset is valid");
+        sim.advance_to(0.1).expect("the dam break runs");
+        let b = sim.boundary_particles.as_ref().expect("boundary particles");
+        let ws = &sim.ws;
+        let count = sim.boundary.len();
+        let walls = &ws.dfsph.geometry.particles;
+        let summed = b
+            .forces_from_gradient_sums(count, |i| walls[i].wall_gradient, &ws.force_weights)
+            .expect("one collider");
+        let walked = b.forces(
+            count,
+            &ws.positions,
+            &ws.force_weights,
+            &sim.kernels.density,
+        );
+        assert_eq!(sim.collider_forces(), &summed[..]);
+        let scale = walked[0].length();
+        assert!(scale > 0.0, "the tank holds the water up");
+        for (s, w) in summed.iter().zip(&walked) {
+            assert!((*s - *w).length() <= 1e-4 * scale, "{s} against {w}");
+        }
     }
 }

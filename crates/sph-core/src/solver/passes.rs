@@ -296,9 +296,7 @@ fn lane_sums<P: PressureTerm, V: ViscosityTerm, K: PairKernel>(
 ) -> Sums {
     let mut lanes = LaneSums::default();
     let x_i = Vec3x8::splat(own.x);
-    for block in input.lists.of(own.i).chunks(LANES) {
-        let mut js = [own.i as u32; LANES];
-        js[..block.len()].copy_from_slice(block);
+    for js in input.lists.blocks_of(own.i) {
         let n = gather(input, x_i, js);
         P::pair_lanes(c, own, &n, &mut lanes);
         V::pair_lanes(c, own, &n, &mut lanes);

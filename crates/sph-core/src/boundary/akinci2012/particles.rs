@@ -23,6 +23,8 @@ pub(crate) struct BoundaryParticles {
     pub colliders: Vec<u32>,
     /// The samples within `h` of each sorted fluid particle.
     pub lists: NeighbourLists,
+    /// The collider every sample belongs to, if they all belong to one.
+    only_collider: Option<u32>,
 }
 
 impl BoundaryParticles {
@@ -38,6 +40,7 @@ impl BoundaryParticles {
             psi: Vec::new(),
             colliders: Vec::new(),
             lists: NeighbourLists::default(),
+            only_collider: None,
         }
     }
 
@@ -68,6 +71,10 @@ impl BoundaryParticles {
                 &mut self.colliders,
             );
             self.placed_at = Some(poses);
+            self.only_collider = match self.colliders.split_first() {
+                Some((&c, rest)) if rest.iter().all(|&o| o == c) => Some(c),
+                _ => None,
+            };
         }
         self.lists.build_between(&self.grid, fluid);
     }
@@ -106,6 +113,36 @@ impl BoundaryParticles {
                 sum.iter_mut().zip(part).for_each(|(s, p)| *s += *p);
                 sum
             })
+    }
+
+    /// [`BoundaryParticles::forces`] from each sorted fluid particle's sum `Σ_b Ψ_b ∇W_ib`
+    /// (kg/m⁴) over its samples, where a pass has summed it already: the reaction
+    /// `Σ_i w_i Σ_b Ψ_b ∇W_ib` without a second walk over the samples. `None` where the samples
+    /// belong to several colliders, whose shares the sums do not keep apart.
+    pub fn forces_from_gradient_sums(
+        &self,
+        count: usize,
+        sums: impl Fn(usize) -> Vec3 + Sync,
+        weights: &[f32],
+    ) -> Option<Vec<Vec3>> {
+        use rayon::prelude::*;
+        const CHUNK: usize = 1024;
+        let c = self.only_collider? as usize;
+        let partial: Vec<Vec3> = weights
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(k, chunk)| {
+                let first = k * CHUNK;
+                let mut total = Vec3::ZERO;
+                for (i, &w) in (first..).zip(chunk) {
+                    total += sums(i) * w;
+                }
+                total
+            })
+            .collect();
+        let mut forces = vec![Vec3::ZERO; count];
+        forces[c] = partial.iter().fold(Vec3::ZERO, |sum, &p| sum + p);
+        Some(forces)
     }
 
     /// What the passes read.
