@@ -127,7 +127,11 @@ impl BoundaryParticles {
     ) -> Option<Vec<Vec3>> {
         use rayon::prelude::*;
         const CHUNK: usize = 1024;
-        debug_assert_eq!(weights.len(), self.lists.len(), "one weight per fluid particle");
+        debug_assert_eq!(
+            weights.len(),
+            self.lists.len(),
+            "one weight per fluid particle"
+        );
         let c = self.only_collider? as usize;
         let partial: Vec<Vec3> = weights
             .par_chunks(CHUNK)
