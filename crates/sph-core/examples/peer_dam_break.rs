@@ -10,8 +10,8 @@
 //! The timed region is the steps alone. Each run prints steps, wall seconds, milliseconds per
 //! step, particle-steps per second, the mean over steps of the mean compression
 //! `max(ρ/ρ₀ − 1, 0)`, the mean iterations per step of the density and the divergence solve
-//! (SPlisHSPlasH's log gives the first as `mean_solver_iters`), and the front (largest x) at the first step ending at or after
-//! 0.1, 0.2, 0.3 and 0.4 s; then the median run by wall time.
+//! (SPlisHSPlasH's log gives the first as `mean_solver_iters`), and the front (largest x) at
+//! the first step ending at or after 0.1, 0.2, 0.3 and 0.4 s; then the median run by wall time.
 
 use sph_core::forces::Viscosity;
 use sph_core::presets::dfsph_dam_break;
