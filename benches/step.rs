@@ -74,7 +74,7 @@ fn phases(c: &mut Criterion) {
         group.bench_function(BenchmarkId::new("density", n), |b| {
             b.iter(|| {
                 rho.copy_from_slice(&sums);
-                passes::densities_from_kernel_sums(&x, &kernels, r.mass, None, &mut rho)
+                passes::densities_from_kernel_sums(&kernels, r.mass, None, &mut rho)
             })
         });
         let mut p = vec![0.0; x.len()];

@@ -113,7 +113,7 @@ fn the_lane_pass_equals_the_scalar_pass_up_to_rounding() {
         let mut lists = NeighbourLists::default();
         let mut rho = vec![0.0; x.len()];
         passes::neighbours_and_kernel_sums(&grid, &x, &kernels, &mut lists, &mut rho);
-        passes::densities_from_kernel_sums(&x, &kernels, r.mass, None, &mut rho);
+        passes::densities_from_kernel_sums(&kernels, r.mass, None, &mut rho);
         let mut p = vec![0.0; x.len()];
         passes::pressures(&sim.scene().pressure, r.rest_density, &rho, &mut p);
         let mut p_over_rho2 = vec![0.0; x.len()];

@@ -8,7 +8,7 @@ mod response;
 mod shape;
 
 pub(crate) use akinci2012::{BoundaryParticles, BoundarySamples};
-pub use akinci2012::{BoundaryView, SAMPLE_FRACTION, sample_surface, wall_offset};
+pub use akinci2012::{BoundaryView, SAMPLE_FRACTION, WallSums, sample_surface, wall_offset};
 pub use collider::{Collider, Side};
 pub use model::BoundaryModel;
 pub(crate) use parting::{PARTING, part};

@@ -50,13 +50,31 @@ impl NeighbourLists {
         self.gather(grid, queries, false, &NoSum, &mut []);
     }
 
+    /// [`NeighbourLists::build_between`], and in the same scan `sums[q]`, what `sum` adds up over
+    /// query `q`'s neighbours: the walls' share of a fluid particle's sums, read from the
+    /// samples in the grid's order, contiguous, rather than gathered through the lists. The
+    /// order of the additions depends only on the grid, not on the thread count.
+    ///
+    /// # Panics
+    /// If `sums` does not hold one slot per query.
+    pub(crate) fn build_between_with_sums<S: LaneSum>(
+        &mut self,
+        grid: &NeighbourGrid,
+        queries: &[Vec3],
+        sum: &S,
+        sums: &mut [S::Total],
+    ) {
+        assert_eq!(sums.len(), queries.len(), "one sum per query");
+        self.gather(grid, queries, false, sum, sums);
+    }
+
     fn gather<S: LaneSum>(
         &mut self,
         grid: &NeighbourGrid,
         queries: &[Vec3],
         skip_self: bool,
         sum: &S,
-        sums: &mut [f32],
+        sums: &mut [S::Total],
     ) {
         self.ranges.resize(queries.len(), [0, 0]);
         let chunks = queries.len().div_ceil(CHUNK);
@@ -70,7 +88,11 @@ impl NeighbourLists {
         let sum_chunks = if S::ON {
             Either::Left(sums.par_chunks_mut(CHUNK))
         } else {
-            Either::Right((0..chunks).into_par_iter().map(|_| <&mut [f32]>::default()))
+            Either::Right(
+                (0..chunks)
+                    .into_par_iter()
+                    .map(|_| <&mut [S::Total]>::default()),
+            )
         };
         self.ranges
             .par_chunks_mut(CHUNK)
@@ -177,12 +199,24 @@ pub struct PairValues<T> {
     chunks: Vec<Vec<T>>,
 }
 
-/// What a build sums over each query's neighbours as it lists them, eight candidates at a time.
-trait LaneSum: Sync {
+/// What a build sums over each query's neighbours as it lists them, eight candidates at a time,
+/// from the candidates' offsets and grid indices while they are at hand.
+pub(crate) trait LaneSum: Sync {
     /// Whether there is a sum to take at all.
     const ON: bool;
-    /// The summands of eight candidates at squared distances `r2` (lanes past `h` give 0).
-    fn lanes(&self, r2: f32x8) -> f32x8;
+    /// Whether a block's terms cost more than a branch that skips the blocks with no neighbour
+    /// in them (mispredicted as often as not).
+    const COSTLY: bool = false;
+    /// The running sums of one query, lane by lane.
+    type Lanes: Default;
+    /// What one query's sums come to.
+    type Total: Send;
+    /// Adds the candidates `base..base + LANES` of the grid's order, at offsets `r = x − x_k`
+    /// and squared distances `r2`, where `mask` has their bit set (the others may be anything,
+    /// even infinite, and must add nothing).
+    fn add(&self, sums: &mut Self::Lanes, r: Vec3x8, r2: f32x8, base: usize, mask: u32);
+    /// The lanes added together.
+    fn total(&self, sums: Self::Lanes) -> Self::Total;
 }
 
 /// No sum: the plain lists.
@@ -190,10 +224,12 @@ struct NoSum;
 
 impl LaneSum for NoSum {
     const ON: bool = false;
+    type Lanes = ();
+    type Total = ();
     #[inline(always)]
-    fn lanes(&self, _: f32x8) -> f32x8 {
-        f32x8::ZERO
-    }
+    fn add(&self, _: &mut (), _: Vec3x8, _: f32x8, _: usize, _: u32) {}
+    #[inline(always)]
+    fn total(&self, _: ()) {}
 }
 
 /// The density kernel's sum `Σ_j W(r²_ij)`.
@@ -201,20 +237,26 @@ struct KernelSum<K>(K);
 
 impl<K: PairKernel> LaneSum for KernelSum<K> {
     const ON: bool = true;
+    type Lanes = f32x8;
+    type Total = f32;
     #[inline(always)]
-    fn lanes(&self, r2: f32x8) -> f32x8 {
-        self.0.value_lanes(r2)
+    fn add(&self, sums: &mut f32x8, _: Vec3x8, r2: f32x8, _: usize, mask: u32) {
+        *sums += only_lanes(self.0.value_lanes(r2), mask);
+    }
+    #[inline(always)]
+    fn total(&self, sums: f32x8) -> f32 {
+        sums.reduce_add()
     }
 }
 
 /// One chunk's share of a build: its queries (the sorted particles `first..` where the lists
 /// are of the grid's own particles), their ranges, their list and, if summing, their sums.
-struct Chunk<'a> {
+struct Chunk<'a, T> {
     queries: &'a [Vec3],
     first: usize,
     ranges: &'a mut [[u32; 2]],
     list: &'a mut Vec<u32>,
-    sums: &'a mut [f32],
+    sums: &'a mut [T],
 }
 
 /// Lists the neighbours of every query of the chunk. Consecutive queries mostly share a cell,
@@ -222,7 +264,7 @@ struct Chunk<'a> {
 /// [`LANES`] at a time. `FOLDED`: rows may hold other cells' particles.
 fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool, S: LaneSum>(
     grid: &NeighbourGrid,
-    chunk: Chunk,
+    chunk: Chunk<S::Total>,
     sum: &S,
 ) {
     let h2 = grid.cell_size() * grid.cell_size();
@@ -238,11 +280,11 @@ fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool, S: LaneSum>(
             cell = Some(here);
         }
         let start = len;
-        let mut total = f32x8::ZERO;
+        let mut total = S::Lanes::default();
         for row in rows.iter() {
             let (start, end) = (row.start as usize, row.end as usize);
             for base in (start..end).step_by(LANES) {
-                let r2 = squared_distances(x, c, base);
+                let (r, r2) = offsets(x, c, base);
                 let mut mask = r2.simd_lt(f32x8::splat(h2)).to_bitmask();
                 if end - base < LANES {
                     mask &= (1 << (end - base)) - 1;
@@ -253,22 +295,23 @@ fn scan_chunk<const FOLDED: bool, const SKIP_SELF: bool, S: LaneSum>(
                 if FOLDED {
                     mask = in_row(grid, row, base, mask);
                 }
-                if S::ON {
-                    total += only_lanes(sum.lanes(r2), mask);
+                if S::ON && (!S::COSTLY || mask != 0) {
+                    sum.add(&mut total, r, r2, base, mask);
                 }
                 len = append_lanes(chunk.list, len, base, mask);
             }
         }
         *range = [start as u32, len as u32];
         if S::ON {
-            chunk.sums[local] = total.reduce_add();
+            chunk.sums[local] = sum.total(total);
         }
     }
 }
 
-/// `values` with the lanes whose bit is clear in `mask` set to zero.
+/// `values` with the lanes whose bit is clear in `mask` set to zero (whatever they held, NaN
+/// included).
 #[inline(always)]
-fn only_lanes(values: f32x8, mask: u32) -> f32x8 {
+pub(crate) fn only_lanes(values: f32x8, mask: u32) -> f32x8 {
     let bits = u32x8::splat(1) << u32x8::from_array(LANE_OFFSETS);
     let keep = (u32x8::splat(mask) & bits).simd_eq(bits);
     f32x8::from_bits(values.to_bits() & keep)
@@ -325,19 +368,21 @@ const fn set_lanes() -> [[u32; LANES]; 1 << LANES] {
 /// The lane numbers `0..LANES`.
 const LANE_OFFSETS: [u32; LANES] = [0, 1, 2, 3, 4, 5, 6, 7];
 
-/// `|x − x_k|²` (summed x, y, z in turn: the same rounding as [`super::within`]) of the sorted
-/// particles `k = base..base + LANES`. The coordinates are padded past the last particle with
-/// points at infinity, never within.
+/// The offsets `x − x_k` and `|x − x_k|²` (summed x, y, z in turn: the same rounding as
+/// [`super::within`]) of the sorted particles `k = base..base + LANES`. The coordinates are
+/// padded past the last particle with points at infinity, never within.
 #[inline(always)]
-fn squared_distances(x: Vec3, c: &Coordinates, base: usize) -> f32x8 {
+fn offsets(x: Vec3, c: &Coordinates, base: usize) -> (Vec3x8, f32x8) {
     let lanes = |axis: &[f32]| -> f32x8 {
         let block: [f32; LANES] = axis[base..base + LANES]
             .try_into()
             .expect("padded by LANES");
         f32x8::from_array(block)
     };
-    let dx = f32x8::splat(x.x) - lanes(&c.x);
-    let dy = f32x8::splat(x.y) - lanes(&c.y);
-    let dz = f32x8::splat(x.z) - lanes(&c.z);
-    dx * dx + dy * dy + dz * dz
+    let r = Vec3x8 {
+        x: f32x8::splat(x.x) - lanes(&c.x),
+        y: f32x8::splat(x.y) - lanes(&c.y),
+        z: f32x8::splat(x.z) - lanes(&c.z),
+    };
+    (r, r.length_squared())
 }

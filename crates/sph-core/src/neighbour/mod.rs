@@ -8,6 +8,7 @@ mod naive;
 pub use close::close_particles;
 pub use grid::NeighbourGrid;
 pub(crate) use grid::Rows;
+pub(crate) use lists::{LaneSum, only_lanes};
 pub use lists::{NeighbourLists, PairValues};
 pub use naive::naive_neighbours;
 

@@ -534,7 +534,8 @@ fn boundary_particles(scene: &Scene, r: &Resolution) -> Result<Option<BoundaryPa
                 message,
             }]))
         })?;
-    Ok(Some(BoundaryParticles::new(samples, h)))
+    let gradients = scene.pressure.dfsph().is_some();
+    Ok(Some(BoundaryParticles::new(samples, kernel, gradients)))
 }
 
 fn too_many(n: usize, max: usize) -> SphError {

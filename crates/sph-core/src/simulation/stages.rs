@@ -49,7 +49,6 @@ impl Stages for Simulation {
         let ws = &mut self.ws;
         let walls = self.boundary_particles.as_ref().map(|b| b.view());
         passes::densities_from_kernel_sums(
-            &ws.positions,
             &self.kernels,
             self.resolution.mass,
             walls,
@@ -235,7 +234,6 @@ impl Simulation {
         }
         let walls = self.boundary_particles.as_ref().map(|b| b.view());
         passes::densities_from_kernel_sums(
-            &ws.positions,
             &self.kernels,
             self.resolution.mass,
             walls,
@@ -346,10 +344,7 @@ impl Simulation {
                 .map(|(p, rho)| m * p / (rho * rho)),
         );
         let count = self.boundary.len();
-        let summed = self.scene.pressure.dfsph().and_then(|_| {
-            let walls = &ws.dfsph.geometry.particles;
-            b.forces_from_gradient_sums(count, |i| walls[i].wall_gradient, &ws.force_weights)
-        });
+        let summed = b.forces_from_gradient_sums(count, &ws.force_weights);
         self.collider_forces = summed.unwrap_or_else(|| {
             b.forces(
                 count,
@@ -443,9 +438,13 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use crate::Simulation;
+    use crate::boundary::Collider;
+    use crate::kernel::DensityKernel;
+    use crate::math::Vec3;
     use crate::presets::dfsph_dam_break;
+    use crate::pressure::PressureModel;
 
-    /// DFSPH sums the walls' reaction from the gradient sums its factors keep; it must equal
+    /// DFSPH sums the walls' reaction from the gradient sums its lists keep; it must equal
     /// the walk over every sample pair that the other solvers take, to rounding (the same
     /// products, added in another order).
     #[test]
@@ -455,10 +454,9 @@ mod tests {
         let b = sim.boundary_particles.as_ref().expect("boundary particles");
         let ws = &sim.ws;
         let count = sim.boundary.len();
-        let walls = &ws.dfsph.geometry.particles;
         let summed = b
-            .forces_from_gradient_sums(count, |i| walls[i].wall_gradient, &ws.force_weights)
-            .expect("one collider");
+            .forces_from_gradient_sums(count, &ws.force_weights)
+            .expect("one collider, and DFSPH's gradient sums");
         let walked = b.forces(
             count,
             &ws.positions,
@@ -470,6 +468,80 @@ mod tests {
         assert!(scale > 0.0, "the tank holds the water up");
         for (s, w) in summed.iter().zip(&walked) {
             assert!((*s - *w).length() <= 1e-4 * scale, "{s} against {w}");
+        }
+    }
+
+    /// Each particle's walk over its listed samples, one at a time, with the scalar kernel:
+    /// the sums as they were taken before the scan took them.
+    fn walked(sim: &Simulation, i: usize, w: &DensityKernel) -> (f32, Vec3, f32, f32) {
+        let b = sim.boundary_particles.as_ref().expect("boundary particles");
+        let (mut density, mut gradient, mut rate, mut scale) = (0.0, Vec3::ZERO, 0.0, 0.0);
+        b.view().for_each_near(i, sim.ws.positions[i], |k, r, r2| {
+            density += b.psi[k] * w.value_r2(r2);
+            let g = w.gradient_r2(r, r2) * b.psi[k];
+            gradient += g;
+            rate += b.velocities[k].dot(g);
+            scale += g.length();
+        });
+        (density, gradient, rate, scale)
+    }
+
+    /// A dam break whose tank slides at 0.3 m/s and turns at 0.5 rad/s, so that the walls
+    /// have velocities, at `t` seconds.
+    fn sliding_tank(pressure: Option<PressureModel>, t: f64) -> Simulation {
+        let mut scene = dfsph_dam_break(0.4 / 8.0);
+        if let Some(p) = pressure {
+            scene.pressure = p;
+        }
+        let tank: &mut Collider = &mut scene.colliders[0];
+        tank.velocity = Vec3::new(0.3, 0.0, 0.0);
+        tank.angular_velocity = Vec3::new(0.0, 0.5, 0.0);
+        let mut sim = Simulation::new(scene).expect("the scene is valid");
+        sim.advance_to(t).expect("the dam break runs");
+        sim
+    }
+
+    /// The scan's lane sums add the same products as the walk, in another order: they agree
+    /// to a few roundings of the sum of the terms' magnitudes (`1e-5` of it, where one f32
+    /// rounding is `6e-8`), and the walk is not trivially zero.
+    #[test]
+    fn the_sums_taken_with_the_lists_equal_a_walk_over_them() {
+        let sim = sliding_tank(None, 0.05);
+        let b = sim.boundary_particles.as_ref().expect("boundary particles");
+        let w = sim.kernels.density;
+        let (mut touched, mut moving) = (0, 0);
+        for (i, sums) in b.sums.iter().enumerate() {
+            let (density, gradient, rate, scale) = walked(&sim, i, &w);
+            let rho_scale = 1e-5 * density.max(1.0);
+            assert!(
+                (sums.density - density).abs() <= rho_scale,
+                "{sums:?}, {density}"
+            );
+            let tolerance = 1e-5 * scale.max(f32::MIN_POSITIVE);
+            assert!(
+                (sums.gradient - gradient).length() <= tolerance,
+                "{sums:?}, {gradient}"
+            );
+            assert!((sums.rate - rate).abs() <= tolerance, "{sums:?}, {rate}");
+            touched += usize::from(density > 0.0);
+            moving += usize::from(rate != 0.0);
+        }
+        assert!(touched > 50, "{touched} particles near the walls");
+        assert!(moving > 50, "{moving} particles near moving walls");
+    }
+
+    /// A solver that reads no gradient sums gets the walls' density alone.
+    #[test]
+    fn the_state_equation_solvers_take_the_density_alone() {
+        let tait = crate::presets::dam_break(500).pressure;
+        let sim = sliding_tank(Some(tait), 0.01);
+        let b = sim.boundary_particles.as_ref().expect("boundary particles");
+        let w = sim.kernels.density;
+        assert!(b.sums.iter().any(|s| s.density > 0.0));
+        for (i, sums) in b.sums.iter().enumerate() {
+            let (density, ..) = walked(&sim, i, &w);
+            assert!((sums.density - density).abs() <= 1e-5 * density.max(1.0));
+            assert_eq!((sums.gradient, sums.rate), (Vec3::ZERO, 0.0));
         }
     }
 }

@@ -25,48 +25,19 @@ use wide::f32x8;
 /// Density by SPH summation with the density kernel, self included, plus the boundary samples'
 /// share (Akinci et al. 2012, eq. 6): `ρ_i = m (W(0) + Σ_j W_ij) + Σ_b Ψ_b W_ib`. `rho` holds
 /// the fluid's kernel sums `Σ_j W_ij` on entry ([`NeighbourLists::build_with_kernel_sums`])
-/// and the densities on return.
+/// and the densities on return; the walls' sums were taken with their lists
+/// ([`BoundaryView::sums`]).
 pub fn densities_from_kernel_sums(
-    x: &[Vec3],
     k: &Kernels,
     mass: f32,
     boundary: Option<BoundaryView>,
     rho: &mut [f32],
 ) {
-    k.density.dispatch(DensityPass {
-        x,
-        mass,
-        boundary,
-        rho,
+    let w0 = k.density.value_r2(0.0);
+    rho.par_iter_mut().enumerate().for_each(|(i, rho)| {
+        let walls = boundary.as_ref().map_or(0.0, |b| b.sums[i].density);
+        *rho = mass * (w0 + *rho) + walls;
     });
-}
-
-/// The density pass, compiled for each kernel: the walls' sum reads the kernel per sample.
-struct DensityPass<'a, 'b> {
-    x: &'a [Vec3],
-    mass: f32,
-    boundary: Option<BoundaryView<'a>>,
-    rho: &'b mut [f32],
-}
-
-impl WithKernel for DensityPass<'_, '_> {
-    type Output = ();
-
-    fn run<K: PairKernel>(self, w: K) {
-        let Self {
-            x,
-            mass,
-            boundary,
-            rho,
-        } = self;
-        let w0 = w.value_r2(0.0);
-        rho.par_iter_mut().enumerate().for_each(|(i, rho)| {
-            let walls = boundary
-                .as_ref()
-                .map_or(0.0, |b| akinci2012::density(b, i, x[i], &w));
-            *rho = mass * (w0 + *rho) + walls;
-        });
-    }
 }
 
 /// Builds `lists` for the sorted positions `x` and, in the same scan, leaves each particle's

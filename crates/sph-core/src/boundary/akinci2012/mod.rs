@@ -12,17 +12,20 @@
 //!
 //! Here are the whole method's parts: the sampling and `Ψ` ([`samples`]), the samples placed
 //! with the colliders and listed near each fluid particle ([`particles`]), and the walls' share
-//! of each sum the fluid takes: density (eq. 6), the pressure push (eq. 10), the friction of
-//! artificial viscosity (eq. 11), and the gradient sums DFSPH's solves read.
+//! of each sum the fluid takes: density (eq. 6) and the gradient sums DFSPH's solves read
+//! (taken with the lists, [`sums`]), the pressure push (eq. 10), the friction of artificial
+//! viscosity (eq. 11).
 
 pub(crate) mod particles;
 pub(crate) mod samples;
+pub(crate) mod sums;
 
 pub(crate) use particles::BoundaryParticles;
 pub(crate) use samples::BoundarySamples;
 pub use samples::{SAMPLE_FRACTION, sample_surface, wall_offset};
+pub use sums::WallSums;
 
-use crate::kernel::{DensityKernel, PairKernel};
+use crate::kernel::PairKernel;
 use crate::math::Vec3;
 use crate::neighbour::NeighbourLists;
 
@@ -37,6 +40,8 @@ pub struct BoundaryView<'a> {
     pub velocities: &'a [Vec3],
     /// Sample weights `Ψ`, kg.
     pub psi: &'a [f32],
+    /// The walls' share of each sorted fluid particle's sums.
+    pub sums: &'a [WallSums],
 }
 
 impl BoundaryView<'_> {
@@ -49,15 +54,6 @@ impl BoundaryView<'_> {
             f(b, r, r.length_squared());
         }
     }
-}
-
-/// The walls' share of fluid particle `i`'s density, `Σ_b Ψ_b W(x_i − x_b)` (kg/m³;
-/// Akinci et al. 2012, eq. 6).
-#[inline]
-pub(crate) fn density(b: &BoundaryView, i: usize, xi: Vec3, w: &impl PairKernel) -> f32 {
-    let mut walls = 0.0;
-    b.for_each_near(i, xi, |s, _, r2| walls += b.psi[s] * w.value_r2(r2));
-    walls
 }
 
 /// The walls' push on fluid particle `i`: `−Σ_b Ψ_b (p_i/ρ_i²) ∇W_ib` (Akinci et al. 2012,
@@ -92,22 +88,4 @@ pub(crate) fn friction(
         let pi = pi(r, r2, b.velocities[s]);
         *acceleration -= w.gradient_r2(r, r2) * (b.psi[s] * pi);
     });
-}
-
-/// `(Σ_b Ψ_b ∇W_ib, Σ_b Ψ_b v_b·∇W_ib)` for fluid particle `i` (kg/m⁴, kg/(m³ s)): the walls'
-/// share of the gradient sums and of `Dρ/Dt` that DFSPH's solves read.
-#[inline]
-pub(crate) fn gradient_sums(
-    b: &BoundaryView,
-    i: usize,
-    xi: Vec3,
-    w: &DensityKernel,
-) -> (Vec3, f32) {
-    let (mut g, mut rate) = (Vec3::ZERO, 0.0);
-    b.for_each_near(i, xi, |k, r, r2| {
-        let grad = w.gradient_r2(r, r2) * b.psi[k];
-        g += grad;
-        rate += b.velocities[k].dot(grad);
-    });
-    (g, rate)
 }

@@ -1,9 +1,10 @@
 //! The boundary particles of a simulation at the colliders' current poses, sorted into their
 //! own grid, with the lists of the samples near each fluid particle.
 
+use super::sums::{SampleLanes, WallDensity, WallGradients, WallSums};
 use super::{BoundarySamples, BoundaryView};
 use crate::boundary::Boundary;
-use crate::kernel::DensityKernel;
+use crate::kernel::{DensityKernel, PairKernel, WithKernel};
 use crate::math::{Pose, Vec3};
 use crate::neighbour::{NeighbourGrid, NeighbourLists, permute};
 
@@ -23,15 +24,23 @@ pub(crate) struct BoundaryParticles {
     pub colliders: Vec<u32>,
     /// The samples within `h` of each sorted fluid particle.
     pub lists: NeighbourLists,
+    /// The walls' share of each sorted fluid particle's sums, taken with its list.
+    pub sums: Vec<WallSums>,
+    lanes: SampleLanes,
+    kernel: DensityKernel,
+    /// Whether the sums include the gradient sums (DFSPH reads them; the others do not).
+    gradients: bool,
     /// The collider every sample belongs to, if they all belong to one.
     only_collider: Option<u32>,
 }
 
 impl BoundaryParticles {
-    pub fn new(samples: BoundarySamples, h: f32) -> Self {
+    /// The samples, to be listed within the support of `kernel`; `gradients`: whether the
+    /// solver reads the walls' gradient sums, [`WallSums::gradient`] and [`WallSums::rate`].
+    pub fn new(samples: BoundarySamples, kernel: DensityKernel, gradients: bool) -> Self {
         Self {
             samples,
-            grid: NeighbourGrid::new(h),
+            grid: NeighbourGrid::new(kernel.support()),
             placed_at: None,
             world_x: Vec::new(),
             world_v: Vec::new(),
@@ -40,6 +49,10 @@ impl BoundaryParticles {
             psi: Vec::new(),
             colliders: Vec::new(),
             lists: NeighbourLists::default(),
+            sums: Vec::new(),
+            lanes: SampleLanes::default(),
+            kernel,
+            gradients,
             only_collider: None,
         }
     }
@@ -50,7 +63,7 @@ impl BoundaryParticles {
     }
 
     /// Places the samples with the colliders where `boundary` has them now, and lists those
-    /// near each of the sorted fluid particles `fluid`.
+    /// near each of the sorted fluid particles `fluid` with the walls' share of its sums.
     pub fn update(&mut self, boundary: &Boundary, fluid: &[Vec3]) {
         let poses: Vec<Pose> = (0..boundary.len()).map(|i| boundary.pose(i)).collect();
         let moving =
@@ -70,13 +83,22 @@ impl BoundaryParticles {
                 self.samples.colliders(),
                 &mut self.colliders,
             );
+            self.lanes.fill(&self.psi, &self.velocities);
             self.placed_at = Some(poses);
             self.only_collider = match self.colliders.split_first() {
                 Some((&c, rest)) if rest.iter().all(|&o| o == c) => Some(c),
                 _ => None,
             };
         }
-        self.lists.build_between(&self.grid, fluid);
+        self.sums.resize(fluid.len(), WallSums::default());
+        self.kernel.dispatch(ListWithSums {
+            grid: &self.grid,
+            lanes: &self.lanes,
+            gradients: self.gradients,
+            fluid,
+            lists: &mut self.lists,
+            sums: &mut self.sums,
+        });
     }
 
     /// The force (N) the fluid's pressure exerts on each of `count` colliders through the samples:
@@ -116,22 +138,21 @@ impl BoundaryParticles {
     }
 
     /// [`BoundaryParticles::forces`] from each sorted fluid particle's sum `Σ_b Ψ_b ∇W_ib`
-    /// (kg/m⁴) over its samples, where a pass has summed it already: the reaction
-    /// `Σ_i w_i Σ_b Ψ_b ∇W_ib` without a second walk over the samples. `None` where the samples
-    /// belong to several colliders, whose shares the sums do not keep apart.
-    pub fn forces_from_gradient_sums(
-        &self,
-        count: usize,
-        sums: impl Fn(usize) -> Vec3 + Sync,
-        weights: &[f32],
-    ) -> Option<Vec<Vec3>> {
+    /// (kg/m⁴) over its samples, where the lists took it ([`WallSums::gradient`]): the reaction
+    /// `Σ_i w_i Σ_b Ψ_b ∇W_ib` without a second walk over the samples. `None` where the sums
+    /// hold no gradients, or the samples belong to several colliders, whose shares the sums do
+    /// not keep apart.
+    pub fn forces_from_gradient_sums(&self, count: usize, weights: &[f32]) -> Option<Vec<Vec3>> {
         use rayon::prelude::*;
         const CHUNK: usize = 1024;
         debug_assert_eq!(
             weights.len(),
-            self.lists.len(),
+            self.sums.len(),
             "one weight per fluid particle"
         );
+        if !self.gradients {
+            return None;
+        }
         let c = self.only_collider? as usize;
         let partial: Vec<Vec3> = weights
             .par_chunks(CHUNK)
@@ -140,7 +161,7 @@ impl BoundaryParticles {
                 let first = k * CHUNK;
                 let mut total = Vec3::ZERO;
                 for (i, &w) in (first..).zip(chunk) {
-                    total += sums(i) * w;
+                    total += self.sums[i].gradient * w;
                 }
                 total
             })
@@ -157,6 +178,34 @@ impl BoundaryParticles {
             positions: &self.positions,
             velocities: &self.velocities,
             psi: &self.psi,
+            sums: &self.sums,
+        }
+    }
+}
+
+/// The lists and sums of [`BoundaryParticles::update`], compiled for each kernel.
+struct ListWithSums<'a> {
+    grid: &'a NeighbourGrid,
+    lanes: &'a SampleLanes,
+    gradients: bool,
+    fluid: &'a [Vec3],
+    lists: &'a mut NeighbourLists,
+    sums: &'a mut [WallSums],
+}
+
+impl WithKernel for ListWithSums<'_> {
+    type Output = ();
+
+    fn run<K: PairKernel>(self, kernel: K) {
+        let lanes = self.lanes;
+        if self.gradients {
+            let sum = WallGradients { kernel, lanes };
+            self.lists
+                .build_between_with_sums(self.grid, self.fluid, &sum, self.sums);
+        } else {
+            let sum = WallDensity { kernel, lanes };
+            self.lists
+                .build_between_with_sums(self.grid, self.fluid, &sum, self.sums);
         }
     }
 }

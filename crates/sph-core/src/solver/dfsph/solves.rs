@@ -5,7 +5,7 @@
 //! still. Every pass is a gather that writes only its own particle's slot.
 
 use super::Dfsph;
-use crate::boundary::{BoundaryView, akinci2012};
+use crate::boundary::{BoundaryView, WallSums};
 use crate::fluid::Resolution;
 use crate::kernel::{DensityKernel, Kernels, PairKernel};
 use crate::math::{Vec3, Vec3x8};
@@ -98,9 +98,6 @@ pub(crate) struct Geometry {
 pub(crate) struct ParticleGeometry {
     /// `Σ_j m ∇W_ij + Σ_b Ψ_b ∇W_ib`, kg/m⁴: the gradient sum, walls included.
     pub gradient_sum: Vec3,
-    /// `Σ_b Ψ_b ∇W_ib`, kg/m⁴: the walls' share of it, from which their reaction to the
-    /// step's pressure is summed.
-    pub wall_gradient: Vec3,
     /// `Σ_b Ψ_b v_b·∇W_ib`, kg/(m³ s): the moving walls' share of `Dρ/Dt`.
     pub wall_rate: f32,
     /// `1/(|Σ m∇W|² + Σ |m∇W|²)`, m⁸/kg².
@@ -144,10 +141,11 @@ impl Scratch {
     }
 }
 
-/// The gradients of this step's pairs and walls, and from them the DFSPH factor of every
-/// particle (Bender & Koschier 2017, eq. 9, divided by `ρ_i`). The pair gradients are taken
-/// eight at a time, each lane rounded as the scalar gradient; the solves then read them one
-/// pair at a time (gathering their neighbours' fields into lanes cost more than it saved).
+/// The gradients of this step's pairs, and from them and the walls' sums (taken with their
+/// lists) the DFSPH factor of every particle (Bender & Koschier 2017, eq. 9, divided by `ρ_i`).
+/// The pair gradients are taken eight at a time, each lane rounded as the scalar gradient; the
+/// solves then read them one pair at a time (gathering their neighbours' fields into lanes cost
+/// more than it saved).
 pub(crate) fn factors(c: &SolverInputs, s: &mut Geometry) {
     let (x, w, m) = (c.positions, c.kernel, c.mass);
     let tiny = ISOLATED * (m / w.support().powi(4)).powi(2);
@@ -160,11 +158,12 @@ pub(crate) fn factors(c: &SolverInputs, s: &mut Geometry) {
             w.gradient_lanes(r, r2, r2.sqrt()) * f32x8::splat(m)
         },
         |i, pairs, p| {
-            (p.wall_gradient, p.wall_rate) = match &c.boundary {
-                Some(b) => akinci2012::gradient_sums(b, i, x[i], &w),
-                None => (Vec3::ZERO, 0.0),
-            };
-            let sum = pairs.iter().copied().sum::<Vec3>() + p.wall_gradient;
+            let walls = c
+                .boundary
+                .as_ref()
+                .map_or(WallSums::default(), |b| b.sums[i]);
+            p.wall_rate = walls.rate;
+            let sum = pairs.iter().copied().sum::<Vec3>() + walls.gradient;
             p.gradient_sum = sum;
             let squares: f32 = pairs.iter().map(|g| g.length_squared()).sum();
             let denominator = sum.length_squared() + squares;
