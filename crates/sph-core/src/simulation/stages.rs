@@ -544,4 +544,24 @@ mod tests {
             assert_eq!((sums.gradient, sums.rate), (Vec3::ZERO, 0.0));
         }
     }
+
+    /// Regression: the samples were re-placed only when a collider moved or its pose changed,
+    /// so a tank stopped where it stood (its velocity set to zero, its pose unchanged) kept
+    /// its samples' old velocity, and DFSPH's walls kept feeding it into `Dρ/Dt`.
+    #[test]
+    fn a_collider_stopped_in_place_stops_its_samples() {
+        let mut sim = sliding_tank(None, 0.0);
+        sim.refresh_densities();
+        let moving = |sim: &Simulation| {
+            let b = sim.boundary_particles.as_ref().expect("boundary particles");
+            b.velocities.iter().any(|v| *v != Vec3::ZERO)
+        };
+        assert!(moving(&sim), "the tank slides");
+        sim.set_collider_velocity(0, Vec3::ZERO, Vec3::ZERO)
+            .expect("a valid velocity");
+        sim.refresh_densities();
+        assert!(!moving(&sim), "the stopped tank's samples stand still");
+        let b = sim.boundary_particles.as_ref().expect("boundary particles");
+        assert!(b.sums.iter().all(|s| s.rate == 0.0));
+    }
 }

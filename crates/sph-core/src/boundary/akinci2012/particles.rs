@@ -13,7 +13,8 @@ use crate::neighbour::{NeighbourGrid, NeighbourLists, permute};
 pub(crate) struct BoundaryParticles {
     samples: BoundarySamples,
     grid: NeighbourGrid,
-    placed_at: Option<Vec<Pose>>,
+    /// The colliders' poses and velocities (m/s, rad/s) the samples were last placed with.
+    placed_at: Option<(Vec<Pose>, Vec<(Vec3, Vec3)>)>,
     world_x: Vec<Vec3>,
     world_v: Vec<Vec3>,
     /// Sorted positions (m), velocities (m/s) and `Ψ` (kg) of the samples.
@@ -66,14 +67,16 @@ impl BoundaryParticles {
     /// near each of the sorted fluid particles `fluid` with the walls' share of its sums.
     pub fn update(&mut self, boundary: &Boundary, fluid: &[Vec3]) {
         let poses: Vec<Pose> = (0..boundary.len()).map(|i| boundary.pose(i)).collect();
-        let moving =
-            (0..boundary.len()).any(|i| boundary.velocities(i) != (Vec3::ZERO, Vec3::ZERO));
-        if moving || self.placed_at.as_ref() != Some(&poses) {
-            let velocities: Vec<_> = (0..boundary.len())
-                .map(|i| boundary.velocities(i))
-                .collect();
+        let velocities: Vec<_> = (0..boundary.len())
+            .map(|i| boundary.velocities(i))
+            .collect();
+        // The velocities count too: a collider stopped where it stands keeps its pose, and its
+        // samples must stop with it.
+        let placed = (poses, velocities);
+        if self.placed_at.as_ref() != Some(&placed) {
+            let (poses, velocities) = &placed;
             self.samples
-                .place(&poses, &velocities, &mut self.world_x, &mut self.world_v);
+                .place(poses, velocities, &mut self.world_x, &mut self.world_v);
             self.grid.rebuild(&self.world_x);
             permute(self.grid.order(), &self.world_x, &mut self.positions);
             permute(self.grid.order(), &self.world_v, &mut self.velocities);
@@ -84,7 +87,7 @@ impl BoundaryParticles {
                 &mut self.colliders,
             );
             self.lanes.fill(&self.psi, &self.velocities);
-            self.placed_at = Some(poses);
+            self.placed_at = Some(placed);
             self.only_collider = match self.colliders.split_first() {
                 Some((&c, rest)) if rest.iter().all(|&o| o == c) => Some(c),
                 _ => None,

@@ -62,6 +62,7 @@ pub(crate) struct WallDensity<'a, K> {
 
 impl<K: PairKernel> LaneSum for WallDensity<'_, K> {
     const ON: bool = true;
+    const COSTLY: bool = true;
     type Lanes = f32x8;
     type Total = WallSums;
 
