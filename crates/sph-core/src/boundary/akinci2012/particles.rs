@@ -8,13 +8,16 @@ use crate::kernel::{DensityKernel, PairKernel, WithKernel};
 use crate::math::{Pose, Vec3};
 use crate::neighbour::{NeighbourGrid, NeighbourLists, permute};
 
+/// The colliders' poses and their linear and angular velocities (m/s, rad/s), as the samples
+/// were last placed with them.
+type Placement = (Vec<Pose>, Vec<(Vec3, Vec3)>);
+
 /// Placed boundary samples. The grid is rebuilt only when a collider has moved.
 #[derive(Debug)]
 pub(crate) struct BoundaryParticles {
     samples: BoundarySamples,
     grid: NeighbourGrid,
-    /// The colliders' poses and velocities (m/s, rad/s) the samples were last placed with.
-    placed_at: Option<(Vec<Pose>, Vec<(Vec3, Vec3)>)>,
+    placed_at: Option<Placement>,
     world_x: Vec<Vec3>,
     world_v: Vec<Vec3>,
     /// Sorted positions (m), velocities (m/s) and `Ψ` (kg) of the samples.
