@@ -1,7 +1,8 @@
 //! Position Based Fluids (issue 16): its settings are validated with their ranges, the terms it
 //! cannot take are refused, and the real-time dam break stays stable (finite, nothing lost, at
-//! most 1 % of the particles stacked, mean density error within 1 %) at every CFL number from
-//! 0.4 to 1.5 and at fixed 1/60 s frames of two to four substeps, for 3 s.
+//! most 1 % of the particles stacked, none faster than twice the ideal front, mean density error
+//! within 1 %) at every CFL number from 0.4 to 1.5 and at fixed 1/60 s frames of two to four
+//! substeps, for 3 s.
 
 use sph_core::forces::Viscosity;
 use sph_core::pressure::{MAX_PBF_CFL, Pbf, PressureModel};
@@ -9,6 +10,11 @@ use sph_core::{Scene, Simulation, SphError};
 
 const FRAME: f64 = 1.0 / 60.0;
 const SECONDS: f64 = 3.0;
+
+/// The fastest a particle of the 0.4 m dam break may run, m/s: twice the front speed `2√(gH)`
+/// of Ritter's ideal dam break (3.96 m/s), room for the splash at the far wall. A particle flung
+/// by the position corrections ran at 15–40 m/s.
+const FASTEST: f32 = 8.0;
 
 fn dam_break() -> Scene {
     Scene::from_toml_str(include_str!("../../../scenes/pbf_dam_break.toml")).unwrap()
@@ -25,6 +31,7 @@ fn problems(scene: &Scene) -> String {
 struct Outcome {
     mean_error: f64,
     particles: usize,
+    max_speed: f32,
 }
 
 /// Runs 3 s in 1/60 s frames, each by `advance` or by `substeps` fixed steps, checking every
@@ -32,7 +39,7 @@ struct Outcome {
 fn run(scene: Scene, substeps: Option<u32>) -> Outcome {
     let mut sim = Simulation::new(scene).unwrap();
     let d = sim.resolution().spacing;
-    let (mut error, mut steps) = (0.0, 0u64);
+    let (mut error, mut steps, mut max_speed) = (0.0, 0u64, 0.0f32);
     for frame in 1..=(SECONDS / FRAME).round() as u32 {
         let before = sim.diagnostics().steps;
         match substeps {
@@ -49,6 +56,7 @@ fn run(scene: Scene, substeps: Option<u32>) -> Outcome {
             }
         }
         steps += sim.diagnostics().steps - before;
+        max_speed = max_speed.max(sim.diagnostics().max_speed);
         let t = sim.time();
         assert!(
             sim.positions().iter().all(|p| p.is_finite()),
@@ -76,6 +84,7 @@ fn run(scene: Scene, substeps: Option<u32>) -> Outcome {
     Outcome {
         mean_error: error / steps as f64,
         particles: sim.len(),
+        max_speed,
     }
 }
 
@@ -83,10 +92,16 @@ fn check(label: &str, scene: Scene, substeps: Option<u32>) {
     let n = Simulation::new(scene.clone()).unwrap().len();
     let outcome = run(scene, substeps);
     println!(
-        "{label}: mean density error {:.3} %",
-        100.0 * outcome.mean_error
+        "{label}: mean density error {:.3} %, fastest {:.2} m/s",
+        100.0 * outcome.mean_error,
+        outcome.max_speed
     );
     assert_eq!(outcome.particles, n, "{label}: particles lost");
+    assert!(
+        outcome.max_speed <= FASTEST,
+        "{label}: a particle at {:.1} m/s",
+        outcome.max_speed
+    );
     assert!(
         outcome.mean_error <= 0.01,
         "{label}: mean density error {:.2} % over 1 %",
@@ -103,9 +118,11 @@ fn the_dam_break_is_stable_at_every_cfl_number_from_0_4_to_1_5() {
     }
 }
 
-/// One substep per frame (4 spacings a step at the collapse's 3 m/s) is not yet among them: it
-/// ran stably with 0.3 relaxation before the compliance, then flung a particle at 25 m/s
-/// (issue 16's note).
+/// One substep per frame is not among them. Each Jacobi iteration carries a correction about a
+/// support radius, and a 1/60 s step settles the 18-layer column by `g Δt²`, 12 % of a spacing,
+/// at the floor: with 4 iterations the resting column compressed by 15 % in four steps and then
+/// flung particles at 37 m/s; with 20 the collapse's front ran along the floor's edges at
+/// 11–16 m/s (issue 16's note).
 #[test]
 fn the_dam_break_is_stable_at_1_60_s_frames_of_two_to_four_substeps() {
     for substeps in 2..=4 {

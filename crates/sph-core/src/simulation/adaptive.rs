@@ -10,6 +10,11 @@ use crate::timestep::{TimeStepLimit, tightest};
 /// Steps shorter than this fraction of a limit are snapped onto the target time instead.
 const SNAP: f64 = 1e-9;
 
+/// How much longer than its limit a step toward a target may be, as a share of the limit,
+/// rather than leave a sliver to a further step: 10⁻⁴, above an f32's rounding of a typed
+/// `max_dt` such as 0.008333 for 1/120 s, far below what any stability limit resolves.
+const STEP_SLACK: f64 = 1e-4;
+
 impl Simulation {
     /// Advances by exactly `dt` seconds.
     ///
@@ -161,10 +166,13 @@ impl Simulation {
         {
             (limit, dt) = (TimeStepLimit::Convergence, convergence);
         }
-        // Split the last stretch in two even steps rather than leave a sliver.
-        if remaining <= dt as f64 {
+        // Split the last stretch in two even steps rather than leave a sliver. A stretch a
+        // rounding longer than whole steps is whole steps: 1/60 s frames of `max_dt` = 1/120 s
+        // (an f32 a little short of it) took three steps each, not two.
+        let steps = remaining / (dt as f64 * (1.0 + STEP_SLACK));
+        if steps <= 1.0 {
             (TimeStepLimit::Remaining, remaining as f32)
-        } else if remaining < 2.0 * dt as f64 {
+        } else if steps <= 2.0 {
             (limit, (remaining / 2.0) as f32)
         } else {
             (limit, dt)

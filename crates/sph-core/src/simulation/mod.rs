@@ -534,7 +534,9 @@ fn boundary_particles(scene: &Scene, r: &Resolution) -> Result<Option<BoundaryPa
                 message,
             }]))
         })?;
-    let gradients = scene.pressure.dfsph().is_some();
+    // PBF reads no sums, but the walls' reaction comes cheaper from them than from a second
+    // walk over the samples (a sixth of the 0.4 m dam break's step).
+    let gradients = scene.pressure.dfsph().is_some() || scene.pressure.pbf().is_some();
     Ok(Some(BoundaryParticles::new(samples, kernel, gradients)))
 }
 

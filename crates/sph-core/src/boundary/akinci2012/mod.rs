@@ -26,8 +26,9 @@ pub use samples::{SAMPLE_FRACTION, sample_surface, wall_offset};
 pub use sums::WallSums;
 
 use crate::kernel::PairKernel;
-use crate::math::Vec3;
+use crate::math::{LANES, Vec3, Vec3x8};
 use crate::neighbour::NeighbourLists;
+use wide::f32x8;
 
 /// The placed boundary samples as the passes read them.
 #[derive(Clone, Copy)]
@@ -53,6 +54,21 @@ impl BoundaryView<'_> {
             let r = xi - self.positions[b];
             f(b, r, r.length_squared());
         }
+    }
+
+    /// The samples near sorted fluid particle `i` eight at a time: their positions (m) and `Ψ`
+    /// (kg), the last block's spare lanes at its first sample with `Ψ = 0`.
+    #[inline]
+    pub fn blocks_near(&self, i: usize) -> impl Iterator<Item = (Vec3x8, f32x8)> + '_ {
+        self.lists.of(i).chunks(LANES).map(|block| {
+            let mut samples = [block[0]; LANES];
+            samples[..block.len()].copy_from_slice(block);
+            let mut psi = [0.0; LANES];
+            for (psi, &b) in psi.iter_mut().zip(block) {
+                *psi = self.psi[b as usize];
+            }
+            (Vec3x8::gather(self.positions, samples), f32x8::from(psi))
+        })
     }
 }
 

@@ -28,8 +28,14 @@ pub(crate) struct Scratch {
     /// The multipliers summed over the step's iterations, m²: the pressure they stand for is
     /// `−ρ₀ Σλ/Δt²`.
     pub lambda_sum: Vec<f32>,
-    /// This iteration's corrections `Δp_i`, m (the velocity passes reuse it).
-    pub correction: Vec<Vec3>,
+    /// The positions after this iteration's correction and collisions, m (the velocity passes
+    /// reuse it).
+    pub corrected: Vec<Vec3>,
+    /// What the `λ` pass found that the `Δp` pass reads at the same positions: each pair
+    /// block's spiky gradients and tensile terms, in chunks of [`CHUNK`] particles, and each
+    /// particle's `Σ_b Ψ_b ∇W_ib` (kg/m⁴).
+    pairs: Vec<Vec<PairBlock>>,
+    walls_gradient: Vec<Vec3>,
     /// Whether the last iteration's projection moved each particle, and the positions after
     /// parting the particles it brought together.
     pub touched: Vec<bool>,
@@ -45,12 +51,24 @@ impl Scratch {
             v.clear();
             v.resize(n, 0.0);
         }
-        self.correction.resize(n, Vec3::ZERO);
+        self.corrected.resize(n, Vec3::ZERO);
+        self.walls_gradient.resize(n, Vec3::ZERO);
+        self.pairs.resize_with(n.div_ceil(CHUNK), Vec::new);
         self.vorticity.resize(n, Vec3::ZERO);
         self.touched.clear();
         self.touched.resize(n, false);
         self.parted.resize(n, Vec3::ZERO);
     }
+}
+
+/// Particles per parallel task of the pair passes, whose cached pairs lie in one vector.
+const CHUNK: usize = 256;
+
+/// Eight pairs' spiky gradients `∇W_ij` (1/m⁴) and tensile terms `s_corr` (m², eq. 13).
+#[derive(Clone, Copy, Debug)]
+struct PairBlock {
+    gradient: Vec3x8,
+    tensile: f32x8,
 }
 
 /// The colliders at the end of the step, as the iterations project onto them.
@@ -182,11 +200,12 @@ impl WithKernel for Iterations<'_, '_> {
         let mut report = SolveReport::default();
         let iterations = self.settings.iterations;
         for k in 1..=iterations {
-            report.error = multipliers(view, &c);
-            corrections(view, &c);
-            move_and_collide(view, k == iterations);
+            multipliers(view, &c);
+            correct_and_collide(view, &c, k == iterations);
             report.iterations += 1;
         }
+        let total = deterministic_sum(view.densities, |&r| f64::from((r / c.rho0 - 1.0).max(0.0)));
+        report.error = (total / view.densities.len().max(1) as f64) as f32;
         part_projected(view);
         *view.report = report;
     }
@@ -194,90 +213,161 @@ impl WithKernel for Iterations<'_, '_> {
 
 /// `ρ_i` and `λ_i = −C_i/(Σ_k |∇_k C_i|² + ε)` (eqs. 2, 8–11) at the current positions, with
 /// `∇_i C_i = (1/ρ₀)(Σ_j m ∇W_ij + Σ_b Ψ_b ∇W_ib)` and `∇_j C_i = −(m/ρ₀) ∇W_ij`; adds `λ` to
-/// the step's sum. Returns the mean compression `max(ρ/ρ₀ − 1, 0)` before the correction.
-fn multipliers<K: PairKernel>(view: &mut View, c: &Constants<K>) -> f32 {
+/// the step's sum, and keeps the gradients and tensile terms for [`correct_and_collide`] (a
+/// third of the step when it found them again).
+fn multipliers<K: PairKernel>(view: &mut View, c: &Constants<K>) {
     let (lists, x, walls) = (view.lists, &*view.positions, view.walls);
-    let w0 = c.w.value_r2(0.0);
+    let s = &mut *view.scratch;
     view.densities
-        .par_iter_mut()
-        .zip(view.scratch.lambda.par_iter_mut())
-        .zip(view.scratch.lambda_sum.par_iter_mut())
+        .par_chunks_mut(CHUNK)
+        .zip(s.lambda.par_chunks_mut(CHUNK))
+        .zip(s.lambda_sum.par_chunks_mut(CHUNK))
+        .zip(s.walls_gradient.par_chunks_mut(CHUNK))
+        .zip(s.pairs.par_iter_mut())
         .enumerate()
-        .for_each(|(i, ((rho, lambda), sum))| {
-            let xi = x[i];
-            let own = Vec3x8::splat(xi);
-            let (mut values, mut gradient, mut squares) =
-                (f32x8::ZERO, Vec3x8::splat(Vec3::ZERO), f32x8::ZERO);
-            for js in lists.blocks_of(i) {
-                let r = own - Vec3x8::gather(x, js);
-                let r2 = r.length_squared();
-                values += c.w.value_lanes(r2);
-                let g = c.spiky.gradient_lanes(r, r2.sqrt());
-                gradient += g;
-                squares += g.length_squared();
+        .for_each(|(chunk, ((((rho, lambda), sum), walls_gradient), pairs))| {
+            pairs.clear();
+            for k in 0..rho.len() {
+                let i = chunk * CHUNK + k;
+                let (kernel_sum, gradient, squares) = fluid_sums(lists, x, i, c, pairs);
+                let (walls_density, walls_sum) =
+                    walls.map_or((0.0, Vec3::ZERO), |b| walls_sums(&b, x[i], i, c));
+                let density = c.mass * kernel_sum + walls_density;
+                let gradient = c.mass * gradient + walls_sum;
+                (rho[k], walls_gradient[k]) = (density, walls_sum);
+                lambda[k] = multiplier(c, density, gradient, squares);
+                sum[k] += lambda[k];
             }
-            // The last block is padded with the particle itself: its lanes add W(0) each.
-            let padding = lists.of(i).len().next_multiple_of(LANES) - lists.of(i).len();
-            let kernel_sum = values.reduce_add() + (1.0 - padding as f32) * w0;
-            let mut density = c.mass * kernel_sum;
-            let mut gradient = c.mass * gradient.reduce_add();
-            if let Some(b) = &walls {
-                b.for_each_near(i, xi, |b_, r, r2| {
-                    density += b.psi[b_] * c.w.value_r2(r2);
-                    gradient += b.psi[b_] * c.spiky.gradient_r2(r, r2);
-                });
-            }
-            *rho = density;
-            let mut constraint = density / c.rho0 - 1.0;
-            if c.unilateral {
-                constraint = constraint.max(0.0);
-            }
-            let denominator = gradient.length_squared() / (c.rho0 * c.rho0)
-                + c.volume * c.volume * squares.reduce_add();
-            *lambda = if denominator + c.epsilon > 0.0 {
-                -constraint / (denominator + c.epsilon)
-            } else {
-                0.0
-            };
-            *sum += *lambda;
         });
-    let n = view.densities.len().max(1);
-    let total = deterministic_sum(view.densities, |&r| f64::from((r / c.rho0 - 1.0).max(0.0)));
-    (total / n as f64) as f32
 }
 
-/// `Δp_i = (1/ρ₀)(Σ_j m (λ_i + λ_j + s_corr) ∇W_ij + Σ_b Ψ_b λ_i ∇W_ib)` (eqs. 12 and 14). The
-/// padded lanes of the last block are the particle itself, whose gradient is zero.
-fn corrections<K: PairKernel>(view: &mut View, c: &Constants<K>) {
-    let (lists, x, walls) = (view.lists, &*view.positions, view.walls);
-    let lambda = &view.scratch.lambda;
+/// Over the fluid neighbours of sorted particle `i`: `Σ_j W_ij` (with `W(0)` of its own),
+/// `Σ_j ∇W_ij` and `Σ_j |∇W_ij|²` (spiky); each block's gradients and tensile terms go to
+/// `pairs`.
+#[inline(always)]
+fn fluid_sums<K: PairKernel>(
+    lists: &NeighbourLists,
+    x: &[Vec3],
+    i: usize,
+    c: &Constants<K>,
+    pairs: &mut Vec<PairBlock>,
+) -> (f32, Vec3, f32) {
+    let own = Vec3x8::splat(x[i]);
     let (k, inverse_w_dq) = (f32x8::splat(-c.tensile_k), f32x8::splat(c.inverse_w_dq));
-    view.scratch
-        .correction
-        .par_iter_mut()
+    let (mut values, mut gradients, mut squares) =
+        (f32x8::ZERO, Vec3x8::splat(Vec3::ZERO), f32x8::ZERO);
+    for js in lists.blocks_of(i) {
+        let r = own - Vec3x8::gather(x, js);
+        let r2 = r.length_squared();
+        let w = c.w.value_lanes(r2);
+        values += w;
+        let gradient = c.spiky.gradient_lanes(r, r2.sqrt());
+        gradients += gradient;
+        squares += gradient.length_squared();
+        let tensile = if c.tensile_k > 0.0 {
+            k * power(w * inverse_w_dq, c.tensile_n)
+        } else {
+            f32x8::ZERO
+        };
+        pairs.push(PairBlock { gradient, tensile });
+    }
+    // The last block is padded with the particle itself: its lanes add W(0) each.
+    let padding = lists.of(i).len().next_multiple_of(LANES) - lists.of(i).len();
+    let w0 = c.w.value_r2(0.0);
+    let kernel_sum = values.reduce_add() + (1.0 - padding as f32) * w0;
+    (kernel_sum, gradients.reduce_add(), squares.reduce_add())
+}
+
+/// The walls' `Σ_b Ψ_b W_ib` (kg/m³) and `Σ_b Ψ_b ∇W_ib` (spiky, kg/m⁴) at `xi`, the position
+/// of sorted particle `i`.
+#[inline(always)]
+fn walls_sums<K: PairKernel>(
+    b: &BoundaryView,
+    xi: Vec3,
+    i: usize,
+    c: &Constants<K>,
+) -> (f32, Vec3) {
+    let own = Vec3x8::splat(xi);
+    let (mut density, mut gradient) = (f32x8::ZERO, Vec3x8::splat(Vec3::ZERO));
+    for (samples, psi) in b.blocks_near(i) {
+        let r = own - samples;
+        let r2 = r.length_squared();
+        density += psi * c.w.value_lanes(r2);
+        gradient += c.spiky.gradient_lanes(r, r2.sqrt()) * psi;
+    }
+    (density.reduce_add(), gradient.reduce_add())
+}
+
+/// `λ_i` of a particle of density `ρ_i` whose `Σ_j m ∇W_ij + Σ_b Ψ_b ∇W_ib` is `gradient` and
+/// `Σ_j |∇W_ij|²` is `squares`.
+#[inline(always)]
+fn multiplier<K: PairKernel>(c: &Constants<K>, density: f32, gradient: Vec3, squares: f32) -> f32 {
+    let mut constraint = density / c.rho0 - 1.0;
+    if c.unilateral {
+        constraint = constraint.max(0.0);
+    }
+    let denominator = gradient.length_squared() / (c.rho0 * c.rho0) + c.volume * c.volume * squares;
+    if denominator + c.epsilon > 0.0 {
+        -constraint / (denominator + c.epsilon)
+    } else {
+        0.0
+    }
+}
+
+/// `Δp_i = (1/ρ₀)(Σ_j m (λ_i + λ_j + s_corr) ∇W_ij + Σ_b Ψ_b λ_i ∇W_ib)` (eqs. 12 and 14), from
+/// the gradients and tensile terms [`multipliers`] kept, then `x*_i + Δp_i` moved out of the
+/// colliders ([`collide`]) into `corrected`, which becomes the positions once every particle's
+/// correction has read them.
+fn correct_and_collide<K: PairKernel>(view: &mut View, c: &Constants<K>, last: bool) {
+    let (lists, x, colliders, walls) = (view.lists, &*view.positions, view.colliders, view.walls);
+    let s = &mut *view.scratch;
+    let (lambda, walls_gradient) = (&s.lambda, &s.walls_gradient);
+    s.corrected
+        .par_chunks_mut(CHUNK)
+        .zip(s.touched.par_chunks_mut(CHUNK))
+        .zip(s.pairs.par_iter())
         .enumerate()
-        .for_each(|(i, dp)| {
-            let (xi, li) = (x[i], lambda[i]);
-            let own = Vec3x8::splat(xi);
-            let mut sum = Vec3x8::splat(Vec3::ZERO);
-            for js in lists.blocks_of(i) {
-                let r = own - Vec3x8::gather(x, js);
-                let r2 = r.length_squared();
-                let mut weight = f32x8::splat(li) + f32x8::from(js.map(|j| lambda[j as usize]));
-                if c.tensile_k > 0.0 {
-                    let q = c.w.value_lanes(r2) * inverse_w_dq;
-                    weight += k * power(q, c.tensile_n);
+        .for_each(|(chunk, ((corrected, touched), pairs))| {
+            let mut pairs = pairs.iter();
+            for (k, (out, touched)) in corrected.iter_mut().zip(touched).enumerate() {
+                let i = chunk * CHUNK + k;
+                let li = lambda[i];
+                let mut sum = Vec3x8::splat(Vec3::ZERO);
+                for (js, pair) in lists.blocks_of(i).zip(&mut pairs) {
+                    let weight = f32x8::splat(li) + f32x8::from(js.map(|j| lambda[j as usize]));
+                    sum += pair.gradient * (weight + pair.tensile);
                 }
-                sum += c.spiky.gradient_lanes(r, r2.sqrt()) * weight;
+                *out = x[i] + (c.volume * sum.reduce_add() + li / c.rho0 * walls_gradient[i]);
+                let near = walls.is_none_or(|b| !b.lists.of(i).is_empty());
+                collide(&colliders, last || near, near, out, touched);
             }
-            let mut walls_sum = Vec3::ZERO;
-            if let Some(b) = &walls {
-                b.for_each_near(i, xi, |b_, r, r2| {
-                    walls_sum += b.psi[b_] * c.spiky.gradient_r2(r, r2);
-                });
-            }
-            *dp = c.volume * sum.reduce_add() + li / c.rho0 * walls_sum;
         });
+    view.positions.copy_from_slice(&s.corrected);
+}
+
+/// The collision response of Algorithm 1 (lines 13 and 17): a particle the correction carried
+/// into a collider is projected back out, if `test`. Before the last iteration only the
+/// particles with a boundary sample within the support radius (`near`; every particle without
+/// boundary particles) are tested: the others began the iterations a support radius off every
+/// wall. The last iteration tests them all. Testing only in the last iteration saved a sixth of
+/// the glass's step but let the 1/60 s dam break's corner fling a particle at 30 m/s.
+#[inline]
+fn collide(colliders: &Colliders, test: bool, near: bool, x: &mut Vec3, touched: &mut bool) {
+    // A non-finite position is left for the commit to refuse: projected, it would come back
+    // finite and wrong (a NaN landed on the tank's centre).
+    if test && x.is_finite() {
+        let mut unused = Vec3::ZERO;
+        let moved = colliders.boundary.resolve(
+            colliders.poses,
+            colliders.radius,
+            colliders.search,
+            x,
+            &mut unused,
+        );
+        // A particle already resting on the contact point is not moved by the projection, but
+        // what lands on it must part from it too.
+        *touched = moved || near;
+    }
 }
 
 /// `qⁿ` in every lane, by squaring.
@@ -292,40 +382,6 @@ fn power(q: f32x8, n: i32) -> f32x8 {
         n >>= 1;
     }
     result
-}
-
-/// `x*_i ← x*_i + Δp_i`, then the collision response: a particle the correction carried into a
-/// collider is projected back out (Algorithm 1, lines 13 and 17). Before the last iteration only
-/// the particles with a boundary sample within the support radius are tested (every particle
-/// without boundary particles): the others began the iterations a support radius off every
-/// wall. The last iteration tests them all. Testing only in the last iteration saved a sixth of
-/// the glass's step but let the 1/60 s dam break's corner fling a particle at 30 m/s.
-fn move_and_collide(view: &mut View, last: bool) {
-    let (colliders, walls) = (view.colliders, view.walls);
-    view.positions
-        .par_iter_mut()
-        .zip(view.scratch.correction.par_iter())
-        .zip(view.scratch.touched.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, ((x, dp), touched))| {
-            *x += *dp;
-            let near = walls.is_none_or(|b| !b.lists.of(i).is_empty());
-            // A non-finite position is left for the commit to refuse: projected, it would
-            // come back finite and wrong (a NaN landed on the tank's centre).
-            if (last || near) && x.is_finite() {
-                let mut unused = Vec3::ZERO;
-                let moved = colliders.boundary.resolve(
-                    colliders.poses,
-                    colliders.radius,
-                    colliders.search,
-                    x,
-                    &mut unused,
-                );
-                // A particle already resting on the contact point is not moved by the
-                // projection, but what lands on it must part from it too.
-                *touched = moved || near;
-            }
-        });
 }
 
 /// The particles the last projection brought together are parted as after any projection

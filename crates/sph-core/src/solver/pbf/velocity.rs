@@ -6,7 +6,7 @@
 
 use super::{Pbf, View};
 use crate::kernel::{PairKernel, WithKernel};
-use crate::math::Vec3;
+use crate::math::{Vec3, Vec3x8};
 use rayon::prelude::*;
 
 /// `v_i = (x*_i − x_i)/Δt` (Algorithm 1, line 21).
@@ -86,19 +86,20 @@ fn confine<K: PairKernel>(view: &mut View, w: K, volume: f32, strength: f32) {
         });
 }
 
-/// `v_i ← v_i + c Σ_j V (v_j − v_i) W_ij` (eq. 17), from the velocities before the pass.
+/// `v_i ← v_i + c Σ_j V (v_j − v_i) W_ij` (eq. 17), from the velocities before the pass, eight
+/// neighbours at a time (the padded lanes are the particle itself, whose difference is zero).
 fn xsph<K: PairKernel>(view: &mut View, w: K, volume: f32, c: f32) {
     let (lists, x) = (view.lists, &*view.positions);
     let v = &*view.velocities;
-    let smoothed = &mut view.scratch.correction;
+    let smoothed = &mut view.scratch.corrected;
     smoothed.par_iter_mut().enumerate().for_each(|(i, out)| {
-        let (xi, vi) = (x[i], v[i]);
-        let mut sum = Vec3::ZERO;
-        for &j in lists.of(i) {
-            let j = j as usize;
-            sum += (v[j] - vi) * w.value_r2((xi - x[j]).length_squared());
+        let (own_x, own_v) = (Vec3x8::splat(x[i]), Vec3x8::splat(v[i]));
+        let mut sum = Vec3x8::splat(Vec3::ZERO);
+        for js in lists.blocks_of(i) {
+            let r = own_x - Vec3x8::gather(x, js);
+            sum += (Vec3x8::gather(v, js) - own_v) * w.value_lanes(r.length_squared());
         }
-        *out = vi + c * volume * sum;
+        *out = v[i] + c * volume * sum.reduce_add();
     });
     view.velocities.copy_from_slice(smoothed);
 }
