@@ -2,7 +2,8 @@
 //! 0.4 m dam break and the pour into the glass, and for each solver at its recommended settings,
 //! the particle count is raised until a run falls behind the wall clock (1 s simulated in more
 //! than 1 s for the dam break, 3 s in more than 3 s for the pour); the largest count that kept
-//! up is printed with the accuracy it reached.
+//! up is printed with the accuracy it reached. Each count runs three times and the median run
+//! decides: on a shared machine one run's wall time varies by a third.
 
 use sph_core::constants::GRAVITY;
 use sph_core::forces::Viscosity;
@@ -97,7 +98,16 @@ struct Trial {
     measure: f64,
 }
 
+/// [`run_once`] three times; the run of the median wall time.
 fn run(scene: Scene, seconds: f64, pour: bool) -> Result<Trial, SphError> {
+    let mut trials = (0..3)
+        .map(|_| run_once(scene.clone(), seconds, pour))
+        .collect::<Result<Vec<_>, _>>()?;
+    trials.sort_by(|a, b| a.wall.total_cmp(&b.wall));
+    Ok(trials.swap_remove(1))
+}
+
+fn run_once(scene: Scene, seconds: f64, pour: bool) -> Result<Trial, SphError> {
     let mut sim = Simulation::new(scene)?;
     let start = Instant::now();
     let (mut error, mut front) = (0.0, f64::NAN);

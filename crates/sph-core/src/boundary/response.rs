@@ -203,6 +203,21 @@ impl Boundary {
     }
 }
 
+impl Boundary {
+    /// [`Boundary::resolve`] of a position alone, for a solver that takes its velocities from
+    /// the displacement (PBF's iterations): inside a box container the projection, face by face,
+    /// moves each coordinate to within `radius` of its faces, so the coordinates are clamped
+    /// without a shape query. Returns whether the particle moved or touched.
+    #[inline]
+    pub fn project(&self, poses: &[Pose], radius: f32, search: f32, x: &mut Vec3) -> bool {
+        let mut touched = false;
+        for (c, pose) in self.colliders.iter().zip(poses) {
+            touched |= c.project(pose, radius, search, x);
+        }
+        touched
+    }
+}
+
 /// Projections per collider and step: a particle in a corner touches several faces, and each
 /// projection resolves only the nearest, so a few rounds settle it against all of them.
 const ROUNDS: usize = 3;
@@ -222,6 +237,25 @@ impl Active {
             touched = true;
         }
         touched
+    }
+
+    /// [`Boundary::project`] for this collider.
+    #[inline]
+    fn project(&self, pose: &Pose, radius: f32, search: f32, x: &mut Vec3) -> bool {
+        if self.box_container {
+            let local = pose.inverse_transform_point(*x);
+            let (low, high) = (self.local_min + radius, self.local_max - radius);
+            let inside = local.cmpge(self.local_min).all() && local.cmple(self.local_max).all();
+            if inside && low.cmple(high).all() {
+                let clamped = local.clamp(low, high);
+                if clamped != local {
+                    *x = pose.transform_point(clamped);
+                }
+                return !self.clear_inside(local, radius);
+            }
+        }
+        let mut unused = Vec3::ZERO;
+        self.resolve(pose, radius, search, x, &mut unused)
     }
 
     /// One projection; returns whether the particle was in contact.
@@ -345,6 +379,37 @@ mod tests {
             skipped > 5_000,
             "the shortcut is taken ({skipped} of 20,000)"
         );
+    }
+
+    /// The position-only projection puts every point where the full projection does: points all
+    /// over a rotated tank and just past its walls, at radii from a tenth of a millimetre to
+    /// 5 cm, land on the same point up to the rounding of the full projection's round trips
+    /// through the pose, one per face (10⁻⁶ m in a metre-sized tank).
+    #[test]
+    fn the_box_clamp_projects_as_the_shape_does() {
+        let mut tank = Collider::tank(Vec3::new(-0.3, 0.0, -0.2), Vec3::new(0.5, 0.4, 0.6));
+        tank.rotation = Vec3::new(0.0, 0.3, 0.0);
+        let boundary = Boundary::new(&[tank]).expect("a valid tank");
+        let pose = boundary.colliders[0].pose;
+        let poses = [pose];
+        let mut state = 17;
+        let mut unit = || (splitmix64(&mut state) >> 40) as f32 / (1u64 << 24) as f32;
+        let mut clamped = 0;
+        for _ in 0..20_000 {
+            let local = Vec3::new(unit(), unit(), unit()) * 1.1 - Vec3::splat(0.05);
+            let corner = Vec3::new(-0.4, -0.2, -0.4);
+            let x0 = pose.transform_point(corner + local * Vec3::new(0.8, 0.4, 0.8));
+            let radius = 1e-4 + 0.05 * unit();
+            let (mut xa, mut xb, mut unused) = (x0, x0, Vec3::ZERO);
+            let a = boundary.project(&poses, radius, 0.01, &mut xa);
+            boundary.resolve(&poses, radius, 0.01, &mut xb, &mut unused);
+            assert!(
+                (xa - xb).length() <= 1e-6,
+                "{xa} against {xb} at {x0}, radius {radius}"
+            );
+            clamped += usize::from(a && xa != x0);
+        }
+        assert!(clamped > 2_000, "the clamp is taken ({clamped} of 20,000)");
     }
 
     /// The glass shortcut skips only particles the projection leaves alone: points in and

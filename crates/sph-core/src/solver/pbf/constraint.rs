@@ -356,14 +356,10 @@ fn collide(colliders: &Colliders, test: bool, near: bool, x: &mut Vec3, touched:
     // A non-finite position is left for the commit to refuse: projected, it would come back
     // finite and wrong (a NaN landed on the tank's centre).
     if test && x.is_finite() {
-        let mut unused = Vec3::ZERO;
-        let moved = colliders.boundary.resolve(
-            colliders.poses,
-            colliders.radius,
-            colliders.search,
-            x,
-            &mut unused,
-        );
+        let moved =
+            colliders
+                .boundary
+                .project(colliders.poses, colliders.radius, colliders.search, x);
         // A particle already resting on the contact point is not moved by the projection, but
         // what lands on it must part from it too.
         *touched = moved || near;
