@@ -2,7 +2,8 @@
 //! cannot take are refused, and the real-time dam break stays stable (finite, nothing lost, at
 //! most 1 % of the particles stacked, none faster than twice the ideal front, mean density error
 //! within 1 %) at every CFL number from 0.4 to 1.5 and at fixed 1/60 s frames of two to four
-//! substeps, for 3 s.
+//! substeps, for 3 s; one substep per frame with 20 iterations, all but the bound on the fastest
+//! particle.
 
 use sph_core::forces::Viscosity;
 use sph_core::pressure::{MAX_PBF_CFL, Pbf, PressureModel};
@@ -89,6 +90,11 @@ fn run(scene: Scene, substeps: Option<u32>) -> Outcome {
 }
 
 fn check(label: &str, scene: Scene, substeps: Option<u32>) {
+    check_within(label, scene, substeps, FASTEST);
+}
+
+/// [`check`] with `fastest` (m/s) as the bound on the fastest particle.
+fn check_within(label: &str, scene: Scene, substeps: Option<u32>, fastest: f32) {
     let n = Simulation::new(scene.clone()).unwrap().len();
     let outcome = run(scene, substeps);
     println!(
@@ -98,7 +104,7 @@ fn check(label: &str, scene: Scene, substeps: Option<u32>) {
     );
     assert_eq!(outcome.particles, n, "{label}: particles lost");
     assert!(
-        outcome.max_speed <= FASTEST,
+        outcome.max_speed <= fastest,
         "{label}: a particle at {:.1} m/s",
         outcome.max_speed
     );
@@ -118,19 +124,30 @@ fn the_dam_break_is_stable_at_every_cfl_number_from_0_4_to_1_5() {
     }
 }
 
-/// One substep per frame is not among them. Each Jacobi iteration carries a correction about a
-/// support radius, and a 1/60 s step settles the 18-layer column by `g Δt²`, 12 % of a spacing,
-/// at the floor: with 4 iterations the resting column compressed by 15 % in four steps and then
-/// flung particles at 37 m/s; with 20 the collapse's front ran along the floor's edges at
-/// 11–16 m/s (issue 16's note).
+/// One substep per frame needs more iterations than the scene's four. Each Jacobi iteration
+/// carries a correction about a support radius, and a 1/60 s step settles the 18-layer column by
+/// `g Δt²`, 12 % of a spacing, at the floor: with 4 iterations the resting column compressed by
+/// 15 % in four steps and then flung particles at 37 m/s. With 20 the run is finite, loses and
+/// stacks nothing and stays within 1 % mean compression, but the collapse's front runs along
+/// the floor's edges at 11–16 m/s: the bound on the fastest particle is the one thing it is not
+/// held to (issue 16's note).
 #[test]
-fn the_dam_break_is_stable_at_1_60_s_frames_of_two_to_four_substeps() {
-    for substeps in 2..=4 {
+fn the_dam_break_is_stable_at_1_60_s_frames_of_one_to_four_substeps() {
+    for substeps in 1..=4 {
         let mut scene = dam_break();
         // A fixed step beyond the CFL limit is what these frames ask for; the check that
         // refuses one by accident is loosened, not bypassed.
         scene.time.fixed_dt_tolerance = 10.0;
-        check(&format!("{substeps} substeps"), scene, Some(substeps));
+        let label = format!("{substeps} substeps");
+        if substeps == 1 {
+            scene.pressure = PressureModel::Pbf(Pbf {
+                iterations: 20,
+                ..Pbf::default()
+            });
+            check_within(&label, scene, Some(1), f32::INFINITY);
+        } else {
+            check(&label, scene, Some(substeps));
+        }
     }
 }
 

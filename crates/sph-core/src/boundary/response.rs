@@ -239,19 +239,29 @@ impl Active {
         touched
     }
 
-    /// [`Boundary::project`] for this collider.
+    /// [`Boundary::project`] for this collider. The clamp is taken in world coordinates, so
+    /// only for an unrotated box: every particle it puts on a face gets that face's one
+    /// coordinate, bit for bit, and two it puts in one corner lie at exactly one point, which
+    /// [`crate::boundary::part_coincident`] parts. Clamped in the box's frame and carried back,
+    /// or to bounds rounded otherwise than the shape's projection, two corner points differed
+    /// by 10⁻⁸ m, and the 1/60 s dam break kept them together.
     #[inline]
     fn project(&self, pose: &Pose, radius: f32, search: f32, x: &mut Vec3) -> bool {
-        if self.box_container {
-            let local = pose.inverse_transform_point(*x);
-            let (low, high) = (self.local_min + radius, self.local_max - radius);
-            let inside = local.cmpge(self.local_min).all() && local.cmple(self.local_max).all();
-            if inside && low.cmple(high).all() {
-                let clamped = local.clamp(low, high);
-                if clamped != local {
-                    *x = pose.transform_point(clamped);
-                }
-                return !self.clear_inside(local, radius);
+        if self.box_container && pose.rotation == glam::Quat::IDENTITY {
+            let (min, max) = (
+                pose.translation + self.local_min,
+                pose.translation + self.local_max,
+            );
+            // Rounded as the shape's projection rounds its target, so that a particle the
+            // prediction's projection put on a face shares the face's coordinate with those
+            // the clamp puts there.
+            let low = pose.translation + (self.local_min + radius);
+            let high = pose.translation + (self.local_max - radius);
+            if x.cmpge(min).all() && x.cmple(max).all() && low.cmple(high).all() {
+                let clamped = x.clamp(low, high);
+                let touched = clamped != *x || !self.clear_inside(*x - pose.translation, radius);
+                *x = clamped;
+                return touched;
             }
         }
         let mut unused = Vec3::ZERO;
@@ -382,13 +392,14 @@ mod tests {
     }
 
     /// The position-only projection puts every point where the full projection does: points all
-    /// over a rotated tank and just past its walls, at radii from a tenth of a millimetre to
+    /// over a translated tank and just past its walls, at radii from a tenth of a millimetre to
     /// 5 cm, land on the same point up to the rounding of the full projection's round trips
-    /// through the pose, one per face (10⁻⁶ m in a metre-sized tank).
+    /// through the pose (10⁻⁶ m in a metre-sized tank); and two points past one corner land on
+    /// exactly one point, by the clamp or by the shape (the 1/60 s dam break kept two 10⁻⁸ m
+    /// apart when they were rounded differently, where parting does not see them).
     #[test]
     fn the_box_clamp_projects_as_the_shape_does() {
-        let mut tank = Collider::tank(Vec3::new(-0.3, 0.0, -0.2), Vec3::new(0.5, 0.4, 0.6));
-        tank.rotation = Vec3::new(0.0, 0.3, 0.0);
+        let tank = Collider::tank(Vec3::new(-0.3, 0.0, -0.2), Vec3::new(0.5, 0.4, 0.6));
         let boundary = Boundary::new(&[tank]).expect("a valid tank");
         let pose = boundary.colliders[0].pose;
         let poses = [pose];
@@ -397,8 +408,7 @@ mod tests {
         let mut clamped = 0;
         for _ in 0..20_000 {
             let local = Vec3::new(unit(), unit(), unit()) * 1.1 - Vec3::splat(0.05);
-            let corner = Vec3::new(-0.4, -0.2, -0.4);
-            let x0 = pose.transform_point(corner + local * Vec3::new(0.8, 0.4, 0.8));
+            let x0 = Vec3::new(-0.3, 0.0, -0.2) + local * Vec3::new(0.8, 0.4, 0.8);
             let radius = 1e-4 + 0.05 * unit();
             let (mut xa, mut xb, mut unused) = (x0, x0, Vec3::ZERO);
             let a = boundary.project(&poses, radius, 0.01, &mut xa);
@@ -410,6 +420,20 @@ mod tests {
             clamped += usize::from(a && xa != x0);
         }
         assert!(clamped > 2_000, "the clamp is taken ({clamped} of 20,000)");
+        let radius = 0.0111;
+        let (mut a, mut b) = (
+            Vec3::new(-0.29, 0.003, 0.595),
+            Vec3::new(-0.2931, 0.0071, 0.5977),
+        );
+        let (mut c, mut unused) = (a, Vec3::ZERO);
+        boundary.project(&poses, radius, 0.01, &mut a);
+        boundary.project(&poses, radius, 0.01, &mut b);
+        boundary.resolve(&poses, radius, 0.01, &mut c, &mut unused);
+        assert_eq!(
+            (a, a),
+            (b, c),
+            "two points past one corner, clamped and projected"
+        );
     }
 
     /// The glass shortcut skips only particles the projection leaves alone: points in and
