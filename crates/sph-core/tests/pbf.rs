@@ -196,6 +196,20 @@ fn viscosity_and_surface_tension_are_refused_with_what_pbf_uses_instead() {
     );
 }
 
+/// PBF with the projection alone flung the 0.4 m dam break's particles at 30–100 m/s (the walls
+/// add no density there); it is refused, naming what to set.
+#[test]
+fn pbf_without_boundary_particles_is_refused() {
+    let mut scene = dam_break();
+    scene.boundary = sph_core::boundary::BoundaryModel::Collide;
+    let text = problems(&scene);
+    assert!(
+        text.contains("boundary") && text.contains("boundary = \"particles\""),
+        "{text}"
+    );
+    assert!(Simulation::new(scene).is_err());
+}
+
 #[test]
 fn the_cfl_number_is_bounded_per_solver() {
     let mut scene = dam_break();

@@ -153,9 +153,10 @@ impl Solver {
         }
     }
 
-    /// Whether the solver can do without boundary particles (DFSPH cannot see walls without).
+    /// Whether the solver can do without boundary particles (DFSPH and PBF cannot see walls
+    /// without).
     pub fn can_collide(self) -> bool {
-        !matches!(self, Self::DfsphLoose | Self::DfsphTight)
+        !matches!(self, Self::DfsphLoose | Self::DfsphTight | Self::Pbf)
     }
 
     /// Whether the solver runs `benchmark`: PBF has no surface tension for the drops.

@@ -235,6 +235,18 @@ impl Scene {
                  set boundary = \"particles\", or use a state equation",
             );
         }
+        if self.pressure.pbf().is_some()
+            && self.boundary == BoundaryModel::Collide
+            && !self.colliders.is_empty()
+        {
+            p.push(
+                "boundary",
+                "PBF needs boundary = \"particles\" to feel its colliders: with the projection \
+                 alone the walls add no density, a particle pressed against a wall is corrected \
+                 only along it, and the 0.4 m dam break flung particles at 30–100 m/s; set \
+                 boundary = \"particles\", or use a state equation",
+            );
+        }
     }
 
     /// The optional terms' settings, and gravity.

@@ -70,7 +70,6 @@ pub fn every_configuration() -> Vec<Configuration> {
         ),
         ("dfsph, particles", dfsph, Monaghan1992, Particles),
         ("pbf, particles", pbf, Monaghan1992, Particles),
-        ("pbf, collide", pbf, Monaghan1992, Collide),
     ]
     .into_iter()
     .map(|(name, pressure, force, boundary)| Configuration {

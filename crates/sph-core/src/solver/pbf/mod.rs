@@ -40,7 +40,8 @@ pub struct Pbf {
     /// The tensile-instability correction `s_corr = −k (W(r)/W(Δq))ⁿ` of eq. 13, with `k` in
     /// units of `1/Σ_k |∇_k C_i|²` of a full neighbourhood (the paper's own units are its
     /// scene's; this keeps `k` free of the spacing): 0.1 by default as the paper's, in
-    /// [0, 0.5]; 0 turns the correction off.
+    /// [0, 0.2]; 0 turns the correction off. On the 0.4 m dam break the fastest particle ran at
+    /// 5 m/s with 0.1, 10 m/s with 0.2, and was flung at 51 and 96 m/s with 0.3 and 0.5.
     pub tensile_k: f32,
     /// The exponent `n` of `s_corr`, a whole number: 4 as the paper's, in [1, 6].
     #[serde(deserialize_with = "tensile_n")]
@@ -94,7 +95,7 @@ impl Pbf {
     pub(crate) fn validate(&self, p: &mut Problems) {
         p.in_range("pressure.iterations", self.iterations as f32, 2.0, 100.0);
         p.in_range("pressure.relaxation", self.relaxation, 0.0, 10.0);
-        p.in_range("pressure.tensile_k", self.tensile_k, 0.0, 0.5);
+        p.in_range("pressure.tensile_k", self.tensile_k, 0.0, 0.2);
         p.in_range("pressure.tensile_n", self.tensile_n as f32, 1.0, 6.0);
         p.in_range("pressure.tensile_dq", self.tensile_dq, 0.05, 0.4);
         p.in_range("pressure.xsph", self.xsph, 0.0, 1.0);
