@@ -24,6 +24,15 @@ if ! ls /usr/share/vulkan/icd.d/lvp_icd.*.json >/dev/null 2>&1 && command -v apt
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq mesa-vulkan-drivers libvulkan1 >/dev/null
 fi
 
+# The viewer's tests open real windows on a private X server and drive them with xdotool.
+if { ! command -v Xvfb >/dev/null || ! command -v xdotool >/dev/null; } && command -v apt-get >/dev/null; then
+    echo "== installing Xvfb and xdotool (the viewer's tests)"
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq xvfb xdotool >/dev/null
+fi
+
 # The study's plots draw their text with DejaVu Sans (any TrueType font via SPHFLUID_FONT).
 if [ -z "${SPHFLUID_FONT:-}" ] && ! ls /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf >/dev/null 2>&1 \
     && command -v apt-get >/dev/null; then

@@ -1,5 +1,5 @@
-//! The sphfluid program: `run` a scene into pictures and data, list the built-in `scenes`,
-//! `check` a scene file.
+//! The sphfluid program: `run` a scene into pictures and data, `view` it live in a window, list
+//! the built-in `scenes`, `check` a scene file.
 
 mod export;
 mod progress;
@@ -7,6 +7,7 @@ mod realtime;
 mod run;
 mod scenes;
 mod study;
+mod view;
 
 use clap::{Parser, Subcommand};
 use run::{RenderMode, Settings};
@@ -38,6 +39,9 @@ enum Command {
     /// Print the real-time capacity table: for the 0.4 m dam break and the pour into the glass,
     /// the largest particle count each solver keeps in real time on this machine.
     Realtime(realtime::Settings),
+    /// Open a window that simulates a scene (a file or a built-in name) and draws it live:
+    /// drag to pull the water, shift-drag to push, ctrl-drag to move the glass, F1 for help.
+    View(view::Settings),
     /// List the built-in scenes.
     Scenes,
     /// Load and validate a scene (a file or a built-in name) as a run would, printing every
@@ -82,6 +86,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             println!("wrote {}", report.display());
         }
         Command::Realtime(settings) => realtime::run_table(&settings),
+        Command::View(settings) => view::run(&settings)?,
         Command::Scenes => {
             for b in &scenes::BUILTIN {
                 println!("{:<12} {}", b.name, b.summary());

@@ -3,15 +3,12 @@
 use crate::export::Export;
 use crate::progress;
 use serde::{Deserialize, Serialize};
-use sph_core::Vec3;
-use sph_core::boundary::{Collider, Side};
 use sph_core::problems::{show, show64};
 use sph_core::simulation::Checkpoint;
 use sph_core::{Diagnostics, Scene, Simulation};
 use sph_render::surface::{SurfaceSettings, reconstruct};
 use sph_render::{
     Camera, ColliderMeshes, Colouring, Frame, GifWriter, Gpu, Renderer, Splats, WATER,
-    collider_bounds, scene_camera,
 };
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -233,7 +230,7 @@ impl Painter {
         let scene = sim.scene();
         let colliders = ColliderMeshes::new(&mut renderer, &scene.colliders)?;
         let aspect = settings.width as f32 / settings.height as f32;
-        let camera = fixed_camera(sim, aspect)?;
+        let camera = sph_render::fixed_camera(sim.scene(), sim.positions(), aspect)?;
         let gif = GifWriter::create(
             &settings.out.join("run.gif"),
             settings.width,
@@ -277,27 +274,6 @@ impl Painter {
         self.gif.push(&image)?;
         Ok(())
     }
-}
-
-/// One camera for the whole run, so that the animation does not jump: it frames the obstacles,
-/// the fluid and the nozzles when there are obstacles (a glass on a table), else the containers.
-fn fixed_camera(sim: &Simulation, aspect: f32) -> Result<Camera, Error> {
-    let scene = sim.scene();
-    let obstacles: Vec<Collider> = scene
-        .colliders
-        .iter()
-        .filter(|c| c.side == Side::Obstacle)
-        .cloned()
-        .collect();
-    if obstacles.is_empty() {
-        return Ok(scene_camera(&scene.colliders, sim.positions(), aspect)?);
-    }
-    let mut points: Vec<Vec3> = sim.positions().to_vec();
-    points.extend(scene.emitters.iter().map(|e| e.origin));
-    if let Some((lo, hi)) = collider_bounds(&obstacles)? {
-        points.extend([lo, hi]);
-    }
-    Ok(scene_camera(&[], &points, aspect)?)
 }
 
 /// The files of a run in `--out`.

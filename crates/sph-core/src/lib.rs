@@ -45,6 +45,7 @@ pub mod pressure {
 }
 
 pub use error::{FieldError, Result, SphError};
+pub use fluid::Resolution;
 pub use math::{Pose, Vec3};
 pub use scene::{Scene, presets};
 pub use simulation::{Diagnostics, Simulation};

@@ -8,7 +8,7 @@ use crate::trimesh::TriangleMesh;
 use glam::Vec3;
 use parry3d::shape::Ball;
 use sph_core::boundary::{Collider, Shape, Side};
-use sph_core::{Pose, Simulation};
+use sph_core::{Pose, Scene, Simulation};
 
 /// Subdivisions of round shapes: enough that a ball reads as round at 1080p.
 const ROUND: u32 = 48;
@@ -126,4 +126,24 @@ pub fn scene_camera(colliders: &[Collider], positions: &[Vec3], aspect: f32) -> 
         .or(particles)
         .unwrap_or((Vec3::splat(-0.5), Vec3::splat(0.5)));
     Camera::frame_bounds(lo, hi, Vec3::new(0.35, -0.45, -1.0), aspect)
+}
+
+/// One camera for a whole run or view, so that the picture does not jump: it frames the obstacles,
+/// the fluid and the nozzles when there are obstacles (a glass on a table), else the containers.
+pub fn fixed_camera(scene: &Scene, positions: &[Vec3], aspect: f32) -> Result<Camera> {
+    let obstacles: Vec<Collider> = scene
+        .colliders
+        .iter()
+        .filter(|c| c.side == Side::Obstacle)
+        .cloned()
+        .collect();
+    if obstacles.is_empty() {
+        return scene_camera(&scene.colliders, positions, aspect);
+    }
+    let mut points: Vec<Vec3> = positions.to_vec();
+    points.extend(scene.emitters.iter().map(|e| e.origin));
+    if let Some((lo, hi)) = collider_bounds(&obstacles)? {
+        points.extend([lo, hi]);
+    }
+    scene_camera(&[], &points, aspect)
 }

@@ -7,6 +7,7 @@ use crate::error::{RenderError, Result};
 pub struct Gpu {
     pub(crate) device: wgpu::Device,
     pub(crate) queue: wgpu::Queue,
+    adapter: wgpu::Adapter,
     info: wgpu::AdapterInfo,
     early_depth_test: bool,
 }
@@ -34,6 +35,47 @@ impl Gpu {
         Self::open(adapter)
     }
 
+    /// Opens the best adapter that can present to `window` (of the backends `WGPU_BACKEND`
+    /// names), with the window's surface: a viewer's device. `display` is the windowing
+    /// system's connection (winit's owned display handle), which the GL backend needs.
+    pub fn for_window(
+        window: impl Into<wgpu::SurfaceTarget<'static>>,
+        display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+    ) -> Result<(Self, wgpu::Surface<'static>)> {
+        let descriptor = wgpu::InstanceDescriptor::new_with_display_handle_from_env(display);
+        let backends = descriptor.backends;
+        let instance = wgpu::Instance::new(descriptor);
+        let surface = instance
+            .create_surface(window)
+            .map_err(|e| RenderError::NoAdapter {
+                reason: format!("wgpu could not make a surface for the window: {e}"),
+            })?;
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let adapter = adapters
+            .into_iter()
+            .filter(|a| a.is_surface_supported(&surface))
+            .max_by_key(|a| preference(&a.get_info()))
+            .ok_or_else(|| RenderError::NoAdapter {
+                reason: format!("wgpu found none that can draw to a window on {backends:?}"),
+            })?;
+        Ok((Self::open(adapter)?, surface))
+    }
+
+    /// The wgpu device, for drawing beside the renderer (a window's overlay).
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The adapter the device was opened on (a window's surface asks it what it supports).
+    pub fn adapter(&self) -> &wgpu::Adapter {
+        &self.adapter
+    }
+
+    /// The wgpu queue the renderer submits to.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
     fn open(adapter: wgpu::Adapter) -> Result<Self> {
         let info = adapter.get_info();
         let early_depth_test = adapter
@@ -55,6 +97,7 @@ impl Gpu {
         Ok(Self {
             device,
             queue,
+            adapter,
             info,
             early_depth_test,
         })

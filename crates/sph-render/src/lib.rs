@@ -36,7 +36,7 @@ pub mod surface;
 pub mod trimesh;
 
 pub use camera::Camera;
-pub use colliders::{ColliderMeshes, collider_bounds, collider_mesh, scene_camera};
+pub use colliders::{ColliderMeshes, collider_bounds, collider_mesh, fixed_camera, scene_camera};
 pub use colour::{ColourMap, Colouring, ValueRange, WATER};
 pub use error::{RenderError, Result};
 pub use gpu::Gpu;

@@ -86,6 +86,7 @@ pub struct Renderer {
     gpu: Gpu,
     width: u32,
     height: u32,
+    format: wgpu::TextureFormat,
     colour: wgpu::Texture,
     colour_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
@@ -111,6 +112,23 @@ impl Renderer {
     /// A renderer of `width × height` images on `gpu` (each side 1 to the adapter's limit);
     /// renderers on one `Gpu` share its device.
     pub fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Self> {
+        Self::with_format(gpu, width, height, COLOUR_FORMAT)
+    }
+
+    /// A renderer that draws in `format`, `Rgba8UnormSrgb` or `Bgra8UnormSrgb` (a window's
+    /// swapchain, for [`Renderer::draw_to`]); its images read back as RGBA either way.
+    pub fn with_format(
+        gpu: &Gpu,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self> {
+        use wgpu::TextureFormat::{Bgra8UnormSrgb, Rgba8UnormSrgb};
+        if !matches!(format, Rgba8UnormSrgb | Bgra8UnormSrgb) {
+            return Err(invalid(format!(
+                "renderer: format {format:?}: it draws in Rgba8UnormSrgb or Bgra8UnormSrgb"
+            )));
+        }
         let gpu = gpu.clone();
         let limits = gpu.device.limits();
         let max = limits.max_texture_dimension_2d;
@@ -134,7 +152,7 @@ impl Renderer {
             height,
             depth_or_array_layers: 1,
         };
-        let colour = target(device, extent, COLOUR_FORMAT, wgpu::TextureUsages::COPY_SRC);
+        let colour = target(device, extent, format, wgpu::TextureUsages::COPY_SRC);
         let depth = target(device, extent, DEPTH_FORMAT, wgpu::TextureUsages::empty());
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
@@ -159,8 +177,9 @@ impl Renderer {
         });
         Ok(Self {
             id: RENDERERS.fetch_add(1, Ordering::Relaxed),
-            splats: SplatPipeline::new(device, &layout, gpu.early_depth_test()),
-            meshes: MeshPipeline::new(device, &layout),
+            splats: SplatPipeline::new(device, &layout, gpu.early_depth_test(), format),
+            meshes: MeshPipeline::new(device, &layout, format),
+            format,
             surface: GpuMesh::new(device),
             uploaded: Vec::new(),
             colour_view: colour.create_view(&Default::default()),
@@ -205,6 +224,40 @@ impl Renderer {
     /// light, splat radius, colouring, non-finite particle position, a mesh of another renderer,
     /// or more data than the adapter's buffers hold.
     pub fn render(&mut self, frame: &Frame<'_>) -> Result<Image> {
+        let mut encoder = self.encode(frame, None)?;
+        self.copy_to_readback(&mut encoder);
+        self.gpu.queue.submit([encoder.finish()]);
+        let mut image = Image::new(self.width, self.height, self.read_back()?)?;
+        image.metadata = vec![
+            (
+                "Software".into(),
+                format!("sphfluid {}", env!("CARGO_PKG_VERSION")),
+            ),
+            ("Adapter".into(), self.gpu.describe()),
+        ];
+        Ok(image)
+    }
+
+    /// Draws `frame` into `target` (a window's swapchain image: this renderer's size and
+    /// [`Renderer::format`]) instead of the renderer's own image; fails, drawing nothing, as
+    /// [`Renderer::render`].
+    pub fn draw_to(&mut self, frame: &Frame<'_>, target: &wgpu::TextureView) -> Result<()> {
+        let encoder = self.encode(frame, Some(target))?;
+        self.gpu.queue.submit([encoder.finish()]);
+        Ok(())
+    }
+
+    /// The colour format it draws in.
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+
+    /// Validates `frame`, uploads what it shows and records its pass.
+    fn encode(
+        &mut self,
+        frame: &Frame<'_>,
+        target: Option<&wgpu::TextureView>,
+    ) -> Result<wgpu::CommandEncoder> {
         frame.camera.validate()?;
         if !(self.light.is_finite() && self.light.length_squared() > 0.0) {
             return Err(invalid(format!(
@@ -235,19 +288,13 @@ impl Renderer {
         self.meshes
             .prepare(&self.gpu.device, &self.gpu.queue, &draws);
         let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
-        self.encode_pass(&mut encoder, frame, &draws);
-        drop(draws);
-        self.copy_to_readback(&mut encoder);
-        self.gpu.queue.submit([encoder.finish()]);
-        let mut image = Image::new(self.width, self.height, self.read_back()?)?;
-        image.metadata = vec![
-            (
-                "Software".into(),
-                format!("sphfluid {}", env!("CARGO_PKG_VERSION")),
-            ),
-            ("Adapter".into(), self.gpu.describe()),
-        ];
-        Ok(image)
+        self.encode_pass(
+            &mut encoder,
+            frame,
+            &draws,
+            target.unwrap_or(&self.colour_view),
+        );
+        Ok(encoder)
     }
 
     /// Sorts the splats front to back (so the early depth test rejects hidden ones) and uploads
@@ -317,6 +364,7 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         frame: &Frame<'_>,
         draws: &[MeshDraw<'_>],
+        target: &wgpu::TextureView,
     ) {
         let [r, g, b, _] = linear([
             frame.background[0],
@@ -327,7 +375,7 @@ impl Renderer {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.colour_view,
+                view: target,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
@@ -402,6 +450,9 @@ impl Renderer {
             let mut rgba = Vec::with_capacity(row * self.height as usize);
             for chunk in mapped.chunks(self.padded_row as usize) {
                 rgba.extend_from_slice(&chunk[..row]);
+            }
+            if self.format == wgpu::TextureFormat::Bgra8UnormSrgb {
+                rgba.chunks_exact_mut(4).for_each(|p| p.swap(0, 2));
             }
             rgba
         });

@@ -93,6 +93,34 @@ impl Simulation {
         }
     }
 
+    /// Goes on from this state with `scene`'s settings (solver, viscosity, surface tension,
+    /// gravity, time stepping, interaction, emitters' timing): a viewer's panel or a script
+    /// changing a setting between steps. The scene is validated as a scene file is, and must
+    /// keep the fluid's resolution, the colliders and the emitters' count (a new simulation
+    /// changes those); on error nothing changes.
+    pub fn retune(&mut self, scene: Scene) -> Result<()> {
+        let now = self.scene();
+        let kept = [
+            ("fluid", scene.resolution() == self.resolution),
+            ("colliders", scene.colliders == now.colliders),
+            ("boundary", scene.boundary == now.boundary),
+            ("emitters", scene.emitters.len() == now.emitters.len()),
+        ];
+        if let Some(&(field, _)) = kept.iter().find(|(_, same)| !same) {
+            return Err(SphError::argument(
+                field,
+                "retune keeps the fluid's resolution, the colliders, the boundary model and \
+                 the number of emitters; build a new simulation to change them",
+            ));
+        }
+        scene.validate()?;
+        let mut c = self.checkpoint();
+        c.scene_hash = scene.hash();
+        c.scene = scene;
+        *self = Simulation::from_checkpoint(c)?;
+        Ok(())
+    }
+
     /// The simulation a checkpoint holds; its next steps are those the saved one would have
     /// taken. Refuses, naming the field, a checkpoint whose scene was edited (its hash), whose
     /// arrays disagree, whose ids repeat or could run out, whose particles are non-finite, at

@@ -1,6 +1,6 @@
 //! Lit triangle meshes in four looks: opaque, the inside of a container, glass, and water.
 
-use super::{COLOUR_FORMAT, DEPTH_FORMAT, GrowableBuffer, shader, uniform_layout};
+use super::{DEPTH_FORMAT, GrowableBuffer, shader, uniform_layout};
 use crate::error::{Result, invalid};
 use crate::trimesh::TriangleMesh;
 use glam::Mat4;
@@ -93,7 +93,11 @@ struct Variant {
 }
 
 impl MeshPipeline {
-    pub(crate) fn new(device: &wgpu::Device, globals: &wgpu::BindGroupLayout) -> Self {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        globals: &wgpu::BindGroupLayout,
+        format: wgpu::TextureFormat,
+    ) -> Self {
         let module = shader(device, "mesh", include_str!("mesh.wgsl"));
         let object_layout = uniform_layout(device, "object", wgpu::ShaderStages::VERTEX_FRAGMENT);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -101,7 +105,7 @@ impl MeshPipeline {
             bind_group_layouts: &[Some(globals), Some(&object_layout)],
             immediate_size: 0,
         });
-        let build = |v: Variant| build_pipeline(device, &layout, &module, v);
+        let build = |v: Variant| build_pipeline(device, &layout, &module, v, format);
         Self {
             opaque: build(Variant {
                 label: "mesh opaque",
@@ -214,6 +218,7 @@ fn build_pipeline(
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     v: Variant,
+    format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
     let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
     let blend = v.blend.then_some(wgpu::BlendState::ALPHA_BLENDING);
@@ -247,7 +252,7 @@ fn build_pipeline(
             entry_point: Some("fs_main"),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
-                format: COLOUR_FORMAT,
+                format,
                 blend,
                 write_mask: wgpu::ColorWrites::ALL,
             })],

@@ -2,7 +2,7 @@
 
 use crate::error::Result;
 
-use super::{COLOUR_FORMAT, DEPTH_FORMAT, GrowableBuffer, shader};
+use super::{DEPTH_FORMAT, GrowableBuffer, shader};
 
 /// Bytes per instance: position (3 × f32) and colour (RGBA8).
 const INSTANCE_BYTES: u64 = 16;
@@ -18,6 +18,7 @@ impl SplatPipeline {
         device: &wgpu::Device,
         globals: &wgpu::BindGroupLayout,
         early_depth_test: bool,
+        format: wgpu::TextureFormat,
     ) -> Self {
         let mut source = include_str!("splat.wgsl").to_owned();
         if early_depth_test {
@@ -60,7 +61,7 @@ impl SplatPipeline {
                 module: &module,
                 entry_point: Some("fs_main"),
                 compilation_options: Default::default(),
-                targets: &[Some(COLOUR_FORMAT.into())],
+                targets: &[Some(format.into())],
             }),
             multiview_mask: None,
             cache: None,

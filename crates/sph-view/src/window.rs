@@ -1,0 +1,763 @@
+//! The window: a winit event loop drawing the latest snapshot with sph-render into the swapchain,
+//! the egui panel over it, and the pointer and keys turned into commands for the simulation.
+
+use crate::controls::{Controls, KeyAction};
+use crate::error::{Result, ViewError};
+use crate::options::ViewOptions;
+use crate::orbit::Orbit;
+use crate::panel::{FrameFigures, Panel, RenderMode, Request};
+use crate::present::Readback;
+use crate::script::{Action, Button, Event};
+use crate::stats::{FrameLine, Stats};
+use crate::stepper::{ColourBy, Command, Shared, Snapshot, TICK};
+use glam::Vec2;
+use sph_core::Resolution;
+use sph_render::{ColliderMeshes, ColourMap, Colouring, Frame, Gpu, Renderer, Splats, WATER};
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::Sender;
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+/// What the window shows: a running simulation, or why one could not start.
+pub(crate) enum Content {
+    Simulation {
+        shared: Shared,
+        commands: Sender<Command>,
+        scene: Box<sph_core::Scene>,
+        resolution: Resolution,
+        camera: sph_render::Camera,
+    },
+    Failure(String),
+}
+
+/// The event loop's handler.
+pub(crate) struct App<'o> {
+    options: &'o ViewOptions,
+    content: Content,
+    script: Vec<Event>,
+    live: Option<Live>,
+    pub failure: Option<ViewError>,
+    pub frames: u64,
+    opened: Instant,
+}
+
+/// Everything that exists while the window is open.
+struct Live {
+    window: Arc<Window>,
+    gpu: Gpu,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    view_format: wgpu::TextureFormat,
+    renderer: Renderer,
+    colliders: Option<ColliderMeshes>,
+    readback: Readback,
+    egui: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    orbit: Orbit,
+    controls: Controls,
+    panel: Panel,
+    stats: Option<Stats>,
+    shift: bool,
+    ctrl: bool,
+    frame_times: VecDeque<Instant>,
+    last_steps: Option<u64>,
+    figures: FrameFigures,
+    script_next: usize,
+    screenshot: bool,
+    shots: u32,
+    recorded: u64,
+    /// The drawing's own rayon pool: in the simulation's, its sorts would queue behind steps.
+    pool: Arc<rayon::ThreadPool>,
+}
+
+impl<'o> App<'o> {
+    pub fn new(options: &'o ViewOptions, content: Content) -> Self {
+        let script = options
+            .script
+            .as_ref()
+            .map(|s| s.events.clone())
+            .unwrap_or_default();
+        Self {
+            options,
+            content,
+            script,
+            live: None,
+            failure: None,
+            frames: 0,
+            opened: Instant::now(),
+        }
+    }
+
+    /// Runs the window until it closes, on this thread's event loop.
+    pub fn run(&mut self) -> Result<()> {
+        with_event_loop(|event_loop| {
+            use winit::platform::run_on_demand::EventLoopExtRunOnDemand;
+            event_loop
+                .run_app_on_demand(self)
+                .map_err(|e| ViewError::Window(format!("the event loop failed: {e}")))
+        })?;
+        // The window goes with the loop's run, so that the next view opens a fresh one.
+        self.live = None;
+        match self.failure.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    fn close(&mut self, event_loop: &ActiveEventLoop) {
+        if let Content::Simulation {
+            shared, commands, ..
+        } = &self.content
+        {
+            shared.quit.store(true, Ordering::Relaxed);
+            let _ = commands.send(Command::Quit);
+        }
+        event_loop.exit();
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, error: ViewError) {
+        self.failure.get_or_insert(error);
+        self.close(event_loop);
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<Live> {
+        let attributes = Window::default_attributes()
+            .with_title(self.options.title.clone())
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.options.width,
+                self.options.height,
+            ));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| ViewError::Window(format!("cannot open a window: {e}")))?,
+        );
+        let display = Box::new(event_loop.owned_display_handle());
+        let (gpu, surface) = Gpu::for_window(window.clone(), display)?;
+        let size = window.inner_size();
+        let (config, view_format) =
+            configure(&gpu, &surface, size.width, size.height, self.options)?;
+        let mut renderer = Renderer::with_format(&gpu, config.width, config.height, view_format)?;
+        let (colliders, camera, scene) = match &self.content {
+            Content::Simulation { scene, camera, .. } => (
+                Some(ColliderMeshes::new(&mut renderer, &scene.colliders)?),
+                *camera,
+                (**scene).clone(),
+            ),
+            Content::Failure(_) => (
+                None,
+                sph_render::Camera::look_at(glam::Vec3::new(0.0, 0.0, 1.0), glam::Vec3::ZERO),
+                sph_core::Scene::default(),
+            ),
+        };
+        let egui = egui::Context::default();
+        let max_side = gpu.device().limits().max_texture_dimension_2d as usize;
+        let egui_state = egui_winit::State::new(
+            egui.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(max_side),
+        );
+        let egui_renderer = egui_wgpu::Renderer::new(gpu.device(), view_format, Default::default());
+        let stats = self
+            .options
+            .stats
+            .as_deref()
+            .map(Stats::create)
+            .transpose()?;
+        if let Some(dir) = &self.options.record {
+            std::fs::create_dir_all(dir).map_err(crate::error::io(dir))?;
+        }
+        Ok(Live {
+            readback: Readback::new(gpu.device(), config.width, config.height, config.format),
+            window,
+            surface,
+            config,
+            view_format,
+            renderer,
+            colliders,
+            egui,
+            egui_state,
+            egui_renderer,
+            orbit: Orbit::from_camera(&camera),
+            controls: Controls::default(),
+            panel: Panel::new(scene),
+            stats,
+            shift: false,
+            ctrl: false,
+            frame_times: VecDeque::new(),
+            last_steps: None,
+            figures: FrameFigures::default(),
+            script_next: 0,
+            screenshot: false,
+            shots: 0,
+            recorded: 0,
+            pool: Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .thread_name(|_| "sphfluid-draw".into())
+                    .build()
+                    .map_err(|e| ViewError::Thread(format!("the drawing's thread pool: {e}")))?,
+            ),
+            gpu,
+        })
+    }
+
+    fn send(&self, command: Command) {
+        if let Content::Simulation { commands, .. } = &self.content {
+            let _ = commands.send(command);
+        }
+    }
+
+    /// The pointer, keys and wheel as a script or a person gives them.
+    fn input(&mut self, event_loop: &ActiveEventLoop, action: &Action) {
+        let Some(live) = &mut self.live else { return };
+        let size = Vec2::new(live.config.width as f32, live.config.height as f32);
+        let command = match *action {
+            Action::Move { x, y } => live.controls.moved(Vec2::new(x, y), &mut live.orbit, size),
+            Action::Press {
+                button,
+                shift,
+                ctrl,
+            } => live.controls.press(button, shift, ctrl, &live.orbit, size),
+            Action::Release { button } => live.controls.release(button),
+            Action::Wheel { lines } => live.controls.wheel(lines, &mut live.orbit),
+            Action::Key { ref key } => {
+                if let Some(k) = KeyAction::of(key) {
+                    self.key(event_loop, k);
+                }
+                None
+            }
+            Action::Quit => {
+                self.close(event_loop);
+                None
+            }
+        };
+        if let Some(c) = command {
+            self.send(c);
+        }
+    }
+
+    fn key(&mut self, event_loop: &ActiveEventLoop, key: KeyAction) {
+        match key {
+            KeyAction::TogglePause => self.send(Command::TogglePause),
+            KeyAction::Step => self.send(Command::StepOnce),
+            KeyAction::Reset => self.send(Command::Reset),
+            KeyAction::Checkpoint => {
+                let path = self.numbered("checkpoint", "json");
+                self.send(Command::Save(path));
+            }
+            KeyAction::Screenshot => {
+                if let Some(live) = &mut self.live {
+                    live.screenshot = true;
+                }
+            }
+            KeyAction::Help => {
+                if let Some(live) = &mut self.live {
+                    live.panel.help = !live.panel.help;
+                }
+            }
+            KeyAction::Quit => self.close(event_loop),
+        }
+    }
+
+    /// A file in the output folder that does not exist yet: `stem_NNN.ext`.
+    fn numbered(&self, stem: &str, ext: &str) -> PathBuf {
+        let dir = &self.options.output_dir;
+        (0..)
+            .map(|k| dir.join(format!("{stem}_{k:03}.{ext}")))
+            .find(|p| !p.exists())
+            .unwrap_or_else(|| dir.join(format!("{stem}.{ext}")))
+    }
+
+    /// Plays the script's events that fall in the tick the simulation waits to take.
+    fn play_script(&mut self, event_loop: &ActiveEventLoop, snapshot: &Snapshot) {
+        let Some(at) = snapshot.waiting else { return };
+        let Some(next) = self.live.as_ref().map(|l| l.script_next) else {
+            return;
+        };
+        if snapshot.script_done != next {
+            return;
+        }
+        let mut k = next;
+        while k < self.script.len() && self.script[k].t < at + TICK - 1e-9 {
+            let action = self.script[k].action.clone();
+            self.input(event_loop, &action);
+            k += 1;
+        }
+        if let Some(live) = &mut self.live {
+            live.script_next = k;
+        }
+        self.send(Command::Barrier(k));
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
+        let started = Instant::now();
+        let snapshot = match &self.content {
+            Content::Simulation { shared, .. } => Some(shared.latest()),
+            Content::Failure(_) => None,
+        };
+        if let Some(s) = &snapshot {
+            self.play_script(event_loop, s);
+        }
+        let failure = match &self.content {
+            Content::Failure(message) => Some(message.clone()),
+            Content::Simulation { .. } => None,
+        };
+        let resolution = match &self.content {
+            Content::Simulation { resolution, .. } => Some(*resolution),
+            Content::Failure(_) => None,
+        };
+        let Some(live) = &mut self.live else {
+            return Ok(());
+        };
+        let options = self.options;
+        let pool = live.pool.clone();
+        let requests = pool
+            .install(|| live.draw(snapshot.as_deref(), resolution, failure.as_deref(), options))?;
+        self.frames += 1;
+        for r in requests {
+            match r {
+                Request::Send(c) => self.send(c),
+                Request::Key(k) => self.key(event_loop, k),
+            }
+        }
+        let Some(live) = &mut self.live else {
+            return Ok(());
+        };
+        live.count(started, snapshot.as_deref());
+        if let Some(stats) = &mut live.stats
+            && let Some(s) = &snapshot
+        {
+            let steps = live
+                .last_steps
+                .map_or(0, |last| s.steps.saturating_sub(last));
+            let line = FrameLine {
+                frame: self.frames,
+                wall_s: self.opened.elapsed().as_secs_f64(),
+                draw_ms: live.figures.draw_ms,
+                sim_time: s.time,
+                steps,
+                rtf: s.rtf,
+                particles: s.positions.len(),
+                mean_density_error: s.mean_density_error,
+                paused: s.paused,
+                interaction: s.interaction.map(|i| i.position.to_array()),
+                interaction_radius: s.interaction.map(|i| i.radius),
+                grabbed: s.grabbed,
+                error: live.panel.input_error.clone().or_else(|| s.error.clone()),
+            };
+            stats.frame(&line, &live.panel.widgets)?;
+        }
+        if let Some(s) = &snapshot {
+            live.last_steps = Some(s.steps);
+        }
+        if self.options.frames.is_some_and(|n| self.frames >= n) {
+            self.close(event_loop);
+        }
+        Ok(())
+    }
+}
+
+impl Live {
+    fn resize(&mut self, width: u32, height: u32, options: &ViewOptions) -> Result<()> {
+        if width == 0 || height == 0 {
+            return Ok(());
+        }
+        let (config, _) = configure(&self.gpu, &self.surface, width, height, options)?;
+        self.renderer =
+            Renderer::with_format(&self.gpu, config.width, config.height, self.view_format)?;
+        if self.colliders.is_some() {
+            let scene = self.panel_scene();
+            self.colliders = Some(ColliderMeshes::new(&mut self.renderer, &scene.colliders)?);
+        }
+        self.readback = Readback::new(
+            self.gpu.device(),
+            config.width,
+            config.height,
+            config.format,
+        );
+        self.config = config;
+        Ok(())
+    }
+
+    fn panel_scene(&self) -> sph_core::Scene {
+        self.panel.original.clone()
+    }
+
+    fn count(&mut self, started: Instant, snapshot: Option<&Snapshot>) {
+        let now = Instant::now();
+        self.frame_times.push_back(now);
+        while self
+            .frame_times
+            .front()
+            .is_some_and(|t| now.duration_since(*t).as_secs_f64() > 1.0)
+        {
+            self.frame_times.pop_front();
+        }
+        let span = self
+            .frame_times
+            .front()
+            .map_or(0.0, |t| now.duration_since(*t).as_secs_f32());
+        let fps = if span > 0.0 {
+            (self.frame_times.len() - 1) as f32 / span
+        } else {
+            0.0
+        };
+        let steps = match (snapshot, self.last_steps) {
+            (Some(s), Some(last)) => s.steps.saturating_sub(last) as f32,
+            _ => 0.0,
+        };
+        let smooth = |old: f32, new: f32| 0.9 * old + 0.1 * new;
+        self.figures = FrameFigures {
+            fps,
+            draw_ms: now.duration_since(started).as_secs_f32() * 1e3,
+            steps_per_frame: smooth(self.figures.steps_per_frame, steps),
+        };
+    }
+
+    /// Draws one frame and presents it; returns what the panel asked for.
+    fn draw(
+        &mut self,
+        snapshot: Option<&Snapshot>,
+        resolution: Option<Resolution>,
+        failure: Option<&str>,
+        options: &ViewOptions,
+    ) -> Result<Vec<Request>> {
+        let device = self.gpu.device().clone();
+        let queue = self.gpu.queue().clone();
+        let texture = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&device, &self.config);
+                return Ok(Vec::new());
+            }
+            _ => return Ok(Vec::new()),
+        };
+        let view = texture.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.view_format),
+            ..Default::default()
+        });
+        self.draw_scene(snapshot, resolution, &view)?;
+        let raw = self.egui_state.take_egui_input(&self.window);
+        let mut requests = Vec::new();
+        let figures = self.figures;
+        let panel = &mut self.panel;
+        let output = self.egui.run_ui(raw, |ui| match (snapshot, failure) {
+            (_, Some(message)) => failure_notice(ui, message),
+            (Some(s), None) => requests = panel.ui(ui, s, &figures),
+            (None, None) => {}
+        });
+        self.egui_state
+            .handle_platform_output(&self.window, output.platform_output);
+        let jobs = self.egui.tessellate(output.shapes, output.pixels_per_point);
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                self.egui_renderer
+                    .update_texture(&device, &queue, *id, delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.config.width, self.config.height],
+            pixels_per_point: output.pixels_per_point,
+        };
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let extra =
+            self.egui_renderer
+                .update_buffers(&device, &queue, &mut encoder, &jobs, &screen);
+        {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("panel"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Load,
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                })
+                .forget_lifetime();
+            self.egui_renderer.render(&mut pass, &jobs, &screen);
+        }
+        let shot = self.shot_path(options);
+        if shot.is_some() {
+            self.readback.copy(&mut encoder, &texture.texture);
+        }
+        queue.submit(extra.into_iter().chain([encoder.finish()]));
+        if let Some(path) = shot {
+            self.readback.save(&device, &path)?;
+        }
+        self.window.pre_present_notify();
+        queue.present(texture);
+        for id in &output.textures_delta.free {
+            self.egui_renderer.free_texture(id);
+        }
+        Ok(requests)
+    }
+
+    /// Where this frame's image is written, if anywhere: the record folder, or a screenshot.
+    fn shot_path(&mut self, options: &ViewOptions) -> Option<PathBuf> {
+        if std::mem::take(&mut self.screenshot) {
+            let dir = &options.output_dir;
+            let path = (self.shots..)
+                .map(|k| dir.join(format!("screenshot_{k:03}.png")))
+                .find(|p| !p.exists());
+            self.shots += 1;
+            return path;
+        }
+        let dir = options.record.as_ref()?;
+        self.recorded += 1;
+        Some(dir.join(format!("frame_{:05}.png", self.recorded)))
+    }
+
+    fn draw_scene(
+        &mut self,
+        snapshot: Option<&Snapshot>,
+        resolution: Option<Resolution>,
+        target: &wgpu::TextureView,
+    ) -> Result<()> {
+        let mut frame = Frame::new(self.orbit.camera());
+        let (Some(s), Some(resolution)) = (snapshot, resolution) else {
+            return Ok(self.renderer.draw_to(&frame, target)?);
+        };
+        if let Some(c) = &self.colliders {
+            frame.objects = c.objects(&s.poses)?;
+        }
+        let surface;
+        if self.panel.mode == RenderMode::Surface && !s.positions.is_empty() {
+            let settings = sph_render::surface::SurfaceSettings::new(resolution.spacing);
+            surface = sph_render::surface::reconstruct(&s.positions, &settings)?;
+            frame.surface = Some(&surface);
+        } else {
+            let colouring = if s.colour == ColourBy::Water || s.values.len() != s.positions.len() {
+                Colouring::Uniform(WATER)
+            } else {
+                Colouring::Mapped {
+                    values: &s.values,
+                    range: sph_render::ValueRange::Data,
+                    map: ColourMap::Viridis,
+                }
+            };
+            frame.splats = Some(Splats {
+                positions: &s.positions,
+                radius: resolution.radius,
+                colouring,
+            });
+        }
+        self.renderer.draw_to(&frame, target)?;
+        Ok(())
+    }
+}
+
+fn failure_notice(ui: &mut egui::Ui, message: &str) {
+    egui::CentralPanel::default().show(ui, |ui| {
+        ui.heading("The scene could not be loaded");
+        ui.colored_label(egui::Color32::from_rgb(200, 40, 30), message);
+        ui.label(
+            "Close the window (Esc) and fix the scene; `sphfluid check FILE` lists every problem.",
+        );
+    });
+}
+
+/// The swapchain's configuration: an sRGB view of the first format the surface offers, the
+/// present mode the options ask for, and COPY_SRC where recording needs it.
+fn configure(
+    gpu: &Gpu,
+    surface: &wgpu::Surface<'static>,
+    width: u32,
+    height: u32,
+    options: &ViewOptions,
+) -> Result<(wgpu::SurfaceConfiguration, wgpu::TextureFormat)> {
+    let caps = surface.get_capabilities(gpu.adapter());
+    let format = caps
+        .formats
+        .iter()
+        .copied()
+        .find(|f| f.is_srgb())
+        .or_else(|| caps.formats.first().copied())
+        .ok_or_else(|| ViewError::Window("the window's surface offers no format".into()))?;
+    let view_format = format.add_srgb_suffix();
+    let can_copy = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
+    if !can_copy && options.record.is_some() {
+        return Err(ViewError::InvalidOption(
+            "record: this window's swapchain cannot be read back (no COPY_SRC)".into(),
+        ));
+    }
+    let mut usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
+    if can_copy {
+        usage |= wgpu::TextureUsages::COPY_SRC;
+    }
+    let config = wgpu::SurfaceConfiguration {
+        usage,
+        format,
+        color_space: wgpu::SurfaceColorSpace::Auto,
+        width,
+        height,
+        desired_maximum_frame_latency: 2,
+        present_mode: if options.vsync {
+            wgpu::PresentMode::AutoVsync
+        } else {
+            wgpu::PresentMode::AutoNoVsync
+        },
+        alpha_mode: wgpu::CompositeAlphaMode::Auto,
+        view_formats: if view_format == format {
+            vec![]
+        } else {
+            vec![view_format]
+        },
+    };
+    surface.configure(gpu.device(), &config);
+    Ok((config, view_format))
+}
+
+impl ApplicationHandler for App<'_> {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.live.is_some() {
+            return;
+        }
+        match self.open(event_loop) {
+            Ok(live) => {
+                live.window.request_redraw();
+                self.live = Some(live);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        let Some(live) = &mut self.live else { return };
+        let consumed = live
+            .egui_state
+            .on_window_event(&live.window, &event)
+            .consumed;
+        let over_panel = live.egui.is_pointer_over_egui() && !live.controls.dragging();
+        let typing = live.egui.egui_wants_keyboard_input();
+        let (shift, ctrl) = (live.shift, live.ctrl);
+        match event {
+            WindowEvent::CloseRequested => self.close(event_loop),
+            WindowEvent::Resized(size) => {
+                if let Err(e) = live.resize(size.width, size.height, self.options) {
+                    self.fail(event_loop, e);
+                }
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.redraw(event_loop) {
+                    self.fail(event_loop, e);
+                }
+            }
+            WindowEvent::ModifiersChanged(m) => {
+                live.shift = m.state().shift_key();
+                live.ctrl = m.state().control_key();
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let (x, y) = (position.x as f32, position.y as f32);
+                self.input(event_loop, &Action::Move { x, y });
+            }
+            WindowEvent::MouseInput { state, button, .. }
+                if !(consumed || over_panel) || state == ElementState::Released =>
+            {
+                let Some(button) = button_of(button) else {
+                    return;
+                };
+                let action = match state {
+                    ElementState::Pressed => Action::Press {
+                        button,
+                        shift,
+                        ctrl,
+                    },
+                    ElementState::Released => Action::Release { button },
+                };
+                self.input(event_loop, &action);
+            }
+            WindowEvent::MouseWheel { delta, .. } if !(consumed || over_panel) => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.input(event_loop, &Action::Wheel { lines });
+            }
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed && !event.repeat && !typing =>
+            {
+                let name = match &event.logical_key {
+                    Key::Named(NamedKey::Space) => Some("space".to_owned()),
+                    Key::Named(NamedKey::F1) => Some("f1".to_owned()),
+                    Key::Named(NamedKey::Escape) => Some("escape".to_owned()),
+                    Key::Character(c) => Some(c.to_lowercase()),
+                    _ => None,
+                };
+                if let Some(k) = name.as_deref().and_then(KeyAction::of) {
+                    self.key(event_loop, k);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _: &ActiveEventLoop) {
+        if let Some(live) = &self.live {
+            live.window.request_redraw();
+        }
+    }
+}
+
+fn button_of(button: MouseButton) -> Option<Button> {
+    match button {
+        MouseButton::Left => Some(Button::Left),
+        MouseButton::Right => Some(Button::Right),
+        MouseButton::Middle => Some(Button::Middle),
+        _ => None,
+    }
+}
+
+thread_local! {
+    /// winit allows one event loop per process; it is kept and run again for the next window.
+    static EVENT_LOOP: std::cell::RefCell<Option<EventLoop<()>>> = const { std::cell::RefCell::new(None) };
+}
+
+fn with_event_loop<R>(f: impl FnOnce(&mut EventLoop<()>) -> Result<R>) -> Result<R> {
+    EVENT_LOOP.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        if slot.is_none() {
+            *slot = Some(new_event_loop()?);
+        }
+        match slot.as_mut() {
+            Some(event_loop) => f(event_loop),
+            None => Err(ViewError::Window("no event loop".into())),
+        }
+    })
+}
+
+fn new_event_loop() -> Result<EventLoop<()>> {
+    let mut builder = EventLoop::builder();
+    #[cfg(all(unix, not(target_os = "macos")))]
+    {
+        // Python may call from any thread; X11 and Wayland allow it.
+        winit::platform::x11::EventLoopBuilderExtX11::with_any_thread(&mut builder, true);
+        winit::platform::wayland::EventLoopBuilderExtWayland::with_any_thread(&mut builder, true);
+    }
+    builder.build().map_err(|e| {
+        ViewError::Window(format!(
+            "cannot reach the windowing system ({e}); on a machine without a display, run \
+             under Xvfb (xvfb-run sphfluid view ...)"
+        ))
+    })
+}
