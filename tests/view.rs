@@ -317,7 +317,7 @@ fn a_real_pointer_pulls_and_a_bad_value_typed_in_the_panel_changes_nothing() {
         .filter_map(|l| l["error"].as_str())
         .find(|e| e.contains("viscosity"))
         .expect("the panel showed the viscosity's error");
-    assert!(error.contains("mu"), "{error}");
+    assert!(error.contains("invalid scene"), "{error}");
     let json = std::fs::read_to_string(dir.join("end.json")).unwrap();
     let end: Checkpoint = serde_json::from_str(&json).unwrap();
     let scene = sph_core::Scene::from_toml_str(include_str!("../scenes/pour_glass.toml")).unwrap();

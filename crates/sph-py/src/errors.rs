@@ -49,6 +49,20 @@ fn render_exception(e: RenderError) -> PyErr {
     }
 }
 
+fn view_exception(e: sph_view::ViewError) -> PyErr {
+    use exceptions as x;
+    use sph_view::ViewError as V;
+    match e {
+        V::Render(e) => render_exception(e),
+        V::Simulation(e) => sph_exception(e),
+        V::InvalidOption(_) => x::ArgumentError::new_err(e.to_string()),
+        V::Script { .. } => x::ConfigError::new_err(e.to_string()),
+        V::Io { .. } => x::FileError::new_err(e.to_string()),
+        V::Window(_) => x::NoAdapterError::new_err(e.to_string()),
+        _ => x::SimulationError::new_err(e.to_string()),
+    }
+}
+
 /// Turns a library result into a Python one.
 pub(crate) trait OrRaise<T> {
     fn or_raise(self) -> PyResult<T>;
@@ -76,5 +90,11 @@ pub(crate) fn try_lock<'a, E: PyTypeInfo, T>(
         Ok(guard) => Ok(guard),
         Err(TryLockError::Poisoned(poisoned)) => Ok(poisoned.into_inner()),
         Err(TryLockError::WouldBlock) => Err(PyErr::new::<E, _>(message.to_string())),
+    }
+}
+
+impl<T> OrRaise<T> for Result<T, sph_view::ViewError> {
+    fn or_raise(self) -> PyResult<T> {
+        self.map_err(view_exception)
     }
 }

@@ -7,6 +7,7 @@ mod render;
 mod scene;
 mod simulation;
 mod study;
+mod view;
 
 use pyo3::prelude::*;
 
@@ -27,6 +28,7 @@ fn _sphfluid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<render::PyRenderer>()?;
     m.add_function(wrap_pyfunction!(render::surface, m)?)?;
     m.add_function(wrap_pyfunction!(render::save_png, m)?)?;
+    m.add_function(wrap_pyfunction!(view::view, m)?)?;
     m.add_function(wrap_pyfunction!(study::study_cases, m)?)?;
     m.add_function(wrap_pyfunction!(study::run_study_case, m)?)?;
     Ok(())

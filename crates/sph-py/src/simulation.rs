@@ -128,7 +128,7 @@ impl PySimulation {
     }
 
     /// Runs `f` on the simulation with the GIL released.
-    fn detached<T: Send>(
+    pub(crate) fn detached<T: Send>(
         &self,
         py: Python<'_>,
         f: impl FnOnce(&mut Simulation) -> T + Send,
@@ -163,7 +163,7 @@ impl PySimulation {
     /// Builds the simulation of `scene` (a `Scene`, a mapping of fields, or a TOML/JSON path),
     /// validating every field first.
     #[new]
-    fn new(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Self> {
+    pub(crate) fn new(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Self> {
         let scene = scene_of(py, scene)?;
         let sim = py.detach(|| Simulation::new(scene)).or_raise()?;
         Ok(Self {

@@ -106,6 +106,9 @@ pub struct Renderer {
     /// drawing. The image is the same; on by default on software adapters, where it makes dense
     /// fluid several times faster to draw, off on GPUs, which reject hidden fragments themselves.
     pub cull_hidden: bool,
+    /// Draw only inside this rectangle (x, y, width, height in pixels from the top left; the
+    /// rest keeps the background): a window skips what its panel covers. None draws it all.
+    pub scissor: Option<[u32; 4]>,
 }
 
 impl Renderer {
@@ -193,6 +196,7 @@ impl Renderer {
             height,
             occlusion: Occlusion::new(width, height),
             cull_hidden: gpu.is_software(),
+            scissor: None,
             gpu,
             light: Vec3::new(0.4, 1.0, 0.6),
         })
@@ -259,6 +263,16 @@ impl Renderer {
         target: Option<&wgpu::TextureView>,
     ) -> Result<wgpu::CommandEncoder> {
         frame.camera.validate()?;
+        if let Some([x, y, w, h]) = self.scissor {
+            let inside = u64::from(x) + u64::from(w) <= u64::from(self.width)
+                && u64::from(y) + u64::from(h) <= u64::from(self.height);
+            if !inside {
+                return Err(invalid(format!(
+                    "renderer: scissor {x},{y} {w}x{h} must lie within the {}x{} image",
+                    self.width, self.height
+                )));
+            }
+        }
         if !(self.light.is_finite() && self.light.length_squared() > 0.0) {
             return Err(invalid(format!(
                 "renderer: light must be a finite non-zero direction, got {}",
@@ -400,6 +414,9 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        if let Some([x, y, w, h]) = self.scissor {
+            pass.set_scissor_rect(x, y, w, h);
+        }
         pass.set_bind_group(0, &self.globals_group, &[]);
         self.meshes.draw_solid(&mut pass, draws);
         self.splats.draw(&mut pass);

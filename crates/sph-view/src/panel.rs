@@ -137,6 +137,8 @@ pub(crate) struct Panel {
     pub input_error: Option<String>,
     /// Named widgets' rectangles in physical pixels (x0, y0, x1, y1), for `--stats`.
     pub widgets: BTreeMap<String, [f32; 4]>,
+    /// The panel's width in physical pixels as last drawn.
+    pub width: u32,
 }
 
 /// What the frame's figures were, for the panel to show.
@@ -165,13 +167,14 @@ impl Panel {
             shown: BTreeMap::new(),
             input_error: None,
             widgets: BTreeMap::new(),
+            width: 0,
         }
     }
 
     pub fn ui(&mut self, ui: &mut Ui, s: &Snapshot, f: &FrameFigures) -> Vec<Request> {
         let mut requests = Vec::new();
         let ppp = ui.ctx().pixels_per_point();
-        egui::Panel::left("settings")
+        let shown = egui::Panel::left("settings")
             .resizable(false)
             .default_size(300.0)
             .show(ui, |ui| {
@@ -186,6 +189,7 @@ impl Panel {
                     self.errors(ui, s);
                 });
             });
+        self.width = (shown.response.rect.max.x * ppp).ceil().max(0.0) as u32;
         if self.help {
             help(ui.ctx(), &mut self.help);
         }

@@ -25,6 +25,65 @@ use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
+/// The most frames a second the window draws.
+pub(crate) const DISPLAY_FPS: f32 = 60.0;
+/// The frames a second it draws while the simulation falls behind wall time: a little above
+/// the 20 that read as motion, the rest of the machine left to the simulation.
+pub(crate) const LAGGING_FPS: f32 = 24.0;
+
+/// How often the panel is redrawn when nobody uses it: its figures change, its layout does not.
+const PANEL_REFRESH: std::time::Duration = std::time::Duration::from_millis(250);
+
+/// The panel as egui last laid it out.
+struct PanelOutput {
+    jobs: Vec<egui::ClippedPrimitive>,
+    pixels_per_point: f32,
+    textures_delta: egui::TexturesDelta,
+}
+
+/// The panel's image, drawn a few times a second and copied onto every frame: on a software
+/// rasteriser drawing it costs as much as a third of the frame.
+struct PanelCache {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    valid: bool,
+    dirty: bool,
+    drawn: Instant,
+    /// The snapshot's error, message and pause when it was drawn (a change redraws it).
+    shown: Option<(Option<String>, Option<String>, bool)>,
+}
+
+impl PanelCache {
+    fn new(device: &wgpu::Device, config: &wgpu::SurfaceConfiguration) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("panel"),
+            size: wgpu::Extent3d {
+                width: config.width,
+                height: config.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: config.format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[config.format.remove_srgb_suffix()],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(config.format.remove_srgb_suffix()),
+            ..Default::default()
+        });
+        Self {
+            texture,
+            view,
+            valid: false,
+            dirty: true,
+            drawn: Instant::now(),
+            shown: None,
+        }
+    }
+}
+
 /// What the window shows: a running simulation, or why one could not start.
 pub(crate) enum Content {
     Simulation {
@@ -74,6 +133,9 @@ struct Live {
     screenshot: bool,
     shots: u32,
     recorded: u64,
+    cache: PanelCache,
+    /// When the last frame began.
+    frame_started: Instant,
     /// The drawing's own rayon pool: in the simulation's, its sorts would queue behind steps.
     pool: Arc<rayon::ThreadPool>,
 }
@@ -168,7 +230,14 @@ impl<'o> App<'o> {
             None,
             Some(max_side),
         );
-        let egui_renderer = egui_wgpu::Renderer::new(gpu.device(), view_format, Default::default());
+        let egui_renderer = egui_wgpu::Renderer::new(
+            gpu.device(),
+            view_format.remove_srgb_suffix(),
+            egui_wgpu::RendererOptions {
+                dithering: false,
+                ..Default::default()
+            },
+        );
         let stats = self
             .options
             .stats
@@ -180,6 +249,8 @@ impl<'o> App<'o> {
         }
         Ok(Live {
             readback: Readback::new(gpu.device(), config.width, config.height, config.format),
+            cache: PanelCache::new(gpu.device(), &config),
+            frame_started: Instant::now(),
             window,
             surface,
             config,
@@ -321,6 +392,7 @@ impl<'o> App<'o> {
         let Some(live) = &mut self.live else {
             return Ok(());
         };
+        live.frame_started = started;
         let options = self.options;
         let pool = live.pool.clone();
         let requests = pool
@@ -387,6 +459,7 @@ impl Live {
             config.height,
             config.format,
         );
+        self.cache = PanelCache::new(self.gpu.device(), &config);
         self.config = config;
         Ok(())
     }
@@ -426,7 +499,9 @@ impl Live {
         };
     }
 
-    /// Draws one frame and presents it; returns what the panel asked for.
+    /// Draws one frame and presents it; returns what the panel asked for. The panel is drawn
+    /// into a cached image a few times a second, or at once when the person uses it, and
+    /// copied onto each frame; the scene is drawn only beside it.
     fn draw(
         &mut self,
         snapshot: Option<&Snapshot>,
@@ -436,66 +511,62 @@ impl Live {
     ) -> Result<Vec<Request>> {
         let device = self.gpu.device().clone();
         let queue = self.gpu.queue().clone();
+        let overlay = self.panel.help || failure.is_some() || snapshot.is_none();
+        let shown = snapshot.map(|s| (s.error.clone(), s.message.clone(), s.paused));
+        let refresh = overlay
+            || self.cache.dirty
+            || !self.cache.valid
+            || shown != self.cache.shown
+            || self.cache.drawn.elapsed() > PANEL_REFRESH;
+        let mut requests = Vec::new();
+        let panel = refresh.then(|| self.run_panel(snapshot, failure, &mut requests));
+        self.cache.shown = shown;
         let texture = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&device, &self.config);
-                return Ok(Vec::new());
+                return Ok(requests);
             }
-            _ => return Ok(Vec::new()),
+            _ => return Ok(requests),
         };
+        let (width, height) = (self.config.width, self.config.height);
+        let beside = if overlay {
+            0
+        } else {
+            self.panel.width.min(width)
+        };
+        self.renderer.scissor = (beside > 0).then_some([beside, 0, width - beside, height]);
         let view = texture.texture.create_view(&wgpu::TextureViewDescriptor {
             format: Some(self.view_format),
             ..Default::default()
         });
         self.draw_scene(snapshot, resolution, &view)?;
-        let raw = self.egui_state.take_egui_input(&self.window);
-        let mut requests = Vec::new();
-        let figures = self.figures;
-        let panel = &mut self.panel;
-        let output = self.egui.run_ui(raw, |ui| match (snapshot, failure) {
-            (_, Some(message)) => failure_notice(ui, message),
-            (Some(s), None) => requests = panel.ui(ui, s, &figures),
-            (None, None) => {}
-        });
-        self.egui_state
-            .handle_platform_output(&self.window, output.platform_output);
-        let jobs = self.egui.tessellate(output.shapes, output.pixels_per_point);
-        for (id, deltas) in &output.textures_delta.set {
-            for delta in deltas {
-                self.egui_renderer
-                    .update_texture(&device, &queue, *id, delta);
-            }
-        }
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [self.config.width, self.config.height],
-            pixels_per_point: output.pixels_per_point,
-        };
         let mut encoder = device.create_command_encoder(&Default::default());
-        let extra =
-            self.egui_renderer
-                .update_buffers(&device, &queue, &mut encoder, &jobs, &screen);
-        {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("panel"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Load,
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
+        let mut extra = Vec::new();
+        if let Some(output) = &panel {
+            let target = if overlay {
+                texture.texture.create_view(&wgpu::TextureViewDescriptor {
+                    format: Some(self.view_format.remove_srgb_suffix()),
+                    ..Default::default()
                 })
-                .forget_lifetime();
-            self.egui_renderer.render(&mut pass, &jobs, &screen);
+            } else {
+                self.cache.view.clone()
+            };
+            extra = self.paint_panel(&mut encoder, output, &target, !overlay);
+            self.cache.valid = !overlay;
+            self.cache.drawn = Instant::now();
+        }
+        if !overlay && beside > 0 {
+            encoder.copy_texture_to_texture(
+                self.cache.texture.as_image_copy(),
+                texture.texture.as_image_copy(),
+                wgpu::Extent3d {
+                    width: beside,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+            );
         }
         let shot = self.shot_path(options);
         if shot.is_some() {
@@ -507,10 +578,90 @@ impl Live {
         }
         self.window.pre_present_notify();
         queue.present(texture);
-        for id in &output.textures_delta.free {
-            self.egui_renderer.free_texture(id);
+        if let Some(output) = &panel {
+            for id in &output.textures_delta.free {
+                self.egui_renderer.free_texture(id);
+            }
         }
         Ok(requests)
+    }
+
+    /// Runs the panel's UI (taking the input egui has gathered) and tessellates it.
+    fn run_panel(
+        &mut self,
+        snapshot: Option<&Snapshot>,
+        failure: Option<&str>,
+        requests: &mut Vec<Request>,
+    ) -> PanelOutput {
+        let raw = self.egui_state.take_egui_input(&self.window);
+        let figures = self.figures;
+        let panel = &mut self.panel;
+        let output = self.egui.run_ui(raw, |ui| match (snapshot, failure) {
+            (_, Some(message)) => failure_notice(ui, message),
+            (Some(s), None) => *requests = panel.ui(ui, s, &figures),
+            (None, None) => {}
+        });
+        self.egui_state
+            .handle_platform_output(&self.window, output.platform_output);
+        self.cache.dirty = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay < PANEL_REFRESH);
+        PanelOutput {
+            jobs: self.egui.tessellate(output.shapes, output.pixels_per_point),
+            pixels_per_point: output.pixels_per_point,
+            textures_delta: output.textures_delta,
+        }
+    }
+
+    /// Records the panel's pass into `target` (cleared first when it is the cache).
+    fn paint_panel(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        output: &PanelOutput,
+        target: &wgpu::TextureView,
+        clear: bool,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let device = self.gpu.device().clone();
+        let queue = self.gpu.queue().clone();
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                self.egui_renderer
+                    .update_texture(&device, &queue, *id, delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.config.width, self.config.height],
+            pixels_per_point: output.pixels_per_point,
+        };
+        let extra =
+            self.egui_renderer
+                .update_buffers(&device, &queue, encoder, &output.jobs, &screen);
+        let load = if clear {
+            wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT)
+        } else {
+            wgpu::LoadOp::Load
+        };
+        let mut pass = encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("panel"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            })
+            .forget_lifetime();
+        self.egui_renderer.render(&mut pass, &output.jobs, &screen);
+        extra
     }
 
     /// Where this frame's image is written, if anywhere: the record folder, or a screenshot.
@@ -577,8 +728,10 @@ fn failure_notice(ui: &mut egui::Ui, message: &str) {
     });
 }
 
-/// The swapchain's configuration: an sRGB view of the first format the surface offers, the
-/// present mode the options ask for, and COPY_SRC where recording needs it.
+/// The swapchain's configuration: the first sRGB format the surface offers, viewable as sRGB (the
+/// scene) and as plain UNORM (the panel: egui blends in gamma space, which saves a conversion
+/// per pixel on software rasterisers), the present mode the options ask for, and COPY_SRC where
+/// recording needs it.
 fn configure(
     gpu: &Gpu,
     surface: &wgpu::Surface<'static>,
@@ -595,13 +748,19 @@ fn configure(
         .or_else(|| caps.formats.first().copied())
         .ok_or_else(|| ViewError::Window("the window's surface offers no format".into()))?;
     let view_format = format.add_srgb_suffix();
+    let panel_format = format.remove_srgb_suffix();
     let can_copy = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
     if !can_copy && options.record.is_some() {
         return Err(ViewError::InvalidOption(
             "record: this window's swapchain cannot be read back (no COPY_SRC)".into(),
         ));
     }
-    let mut usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
+    if !caps.usages.contains(wgpu::TextureUsages::COPY_DST) {
+        return Err(ViewError::Window(
+            "the window's swapchain cannot be copied into (no COPY_DST)".into(),
+        ));
+    }
+    let mut usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST;
     if can_copy {
         usage |= wgpu::TextureUsages::COPY_SRC;
     }
@@ -618,11 +777,10 @@ fn configure(
             wgpu::PresentMode::AutoNoVsync
         },
         alpha_mode: wgpu::CompositeAlphaMode::Auto,
-        view_formats: if view_format == format {
-            vec![]
-        } else {
-            vec![view_format]
-        },
+        view_formats: [view_format, panel_format]
+            .into_iter()
+            .filter(|f| *f != format)
+            .collect(),
     };
     surface.configure(gpu.device(), &config);
     Ok((config, view_format))
@@ -651,6 +809,16 @@ impl ApplicationHandler for App<'_> {
         let over_panel = live.egui.is_pointer_over_egui() && !live.controls.dragging();
         let typing = live.egui.egui_wants_keyboard_input();
         let (shift, ctrl) = (live.shift, live.ctrl);
+        let panel_input = consumed
+            || live.egui.is_pointer_over_egui()
+            || typing
+            || matches!(
+                event,
+                WindowEvent::KeyboardInput { .. }
+                    | WindowEvent::Resized(_)
+                    | WindowEvent::Focused(_)
+            );
+        live.cache.dirty |= panel_input;
         match event {
             WindowEvent::CloseRequested => self.close(event_loop),
             WindowEvent::Resized(size) => {
@@ -712,8 +880,30 @@ impl ApplicationHandler for App<'_> {
         }
     }
 
-    fn about_to_wait(&mut self, _: &ActiveEventLoop) {
-        if let Some(live) = &self.live {
+    /// Draws at the display's rate, or at [`LAGGING_FPS`] while the simulation falls behind
+    /// wall time, so that drawing leaves it the cores it needs.
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(live) = &self.live else { return };
+        let lagging = match &self.content {
+            Content::Simulation { shared, .. } => {
+                let s = shared.latest();
+                !s.paused && s.waiting.is_none() && s.rtf < 0.95
+            }
+            Content::Failure(_) => false,
+        };
+        let fps = if lagging { LAGGING_FPS } else { DISPLAY_FPS };
+        let next = live.frame_started + std::time::Duration::from_secs_f32(1.0 / fps);
+        if next <= Instant::now() {
+            live.window.request_redraw();
+        } else {
+            event_loop.set_control_flow(winit::event_loop::ControlFlow::WaitUntil(next));
+        }
+    }
+
+    fn new_events(&mut self, _: &ActiveEventLoop, cause: winit::event::StartCause) {
+        if let (winit::event::StartCause::ResumeTimeReached { .. }, Some(live)) =
+            (cause, &self.live)
+        {
             live.window.request_redraw();
         }
     }

@@ -8,7 +8,7 @@ Charypar & Gross (SCA 2003), with headless rendering. All units are SI.
 (1000, 3)
 """
 
-from ._sphfluid import Renderer, Scene, Simulation, __version__, save_png, surface
+from ._sphfluid import Renderer, Scene, Simulation, __version__, save_png, surface, view
 from .study import run_case, study, study_cases
 from .errors import (
     ArgumentError,
@@ -28,6 +28,7 @@ __all__ = [
     "Renderer",
     "surface",
     "save_png",
+    "view",
     "study",
     "study_cases",
     "run_case",

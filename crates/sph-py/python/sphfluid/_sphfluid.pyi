@@ -16,6 +16,7 @@ __all__ = [
     "save_png",
     "study_cases",
     "surface",
+    "view",
 ]
 
 _ArrayLike = npt.ArrayLike
@@ -160,5 +161,18 @@ def surface(
     Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32]],
 ]: ...
 def save_png(image: npt.NDArray[np.uint8], path: Union[str, "os.PathLike[str]"]) -> None: ...
+def view(
+    sim_or_scene: Union[Simulation, Scene, Mapping[str, Any], str, "os.PathLike[str]"],
+    *,
+    width: int = 1280,
+    height: int = 720,
+    frames: Optional[int] = None,
+    record: Optional[Union[str, "os.PathLike[str]"]] = None,
+    script: Optional[Union[str, "os.PathLike[str]"]] = None,
+    stats: Optional[Union[str, "os.PathLike[str]"]] = None,
+    save_on_exit: Optional[Union[str, "os.PathLike[str]"]] = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    vsync: bool = True,
+) -> Simulation: ...
 def study_cases(quick: bool = True) -> str: ...
 def run_study_case(case: str) -> str: ...
