@@ -277,6 +277,10 @@ fn a_real_pointer_pulls_and_a_bad_value_typed_in_the_panel_changes_nothing() {
     x.xdotool(&["windowfocus", "--sync", &window]);
     wait_for(&stats, 1.0);
     x.xdotool(&["mousemove", "--window", &window, "800", "400"]);
+    let pressed = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64();
     x.xdotool(&["mousedown", "1"]);
     x.xdotool(&["mousemove", "--window", &window, "800", "370"]);
     std::thread::sleep(Duration::from_millis(800));
@@ -308,9 +312,23 @@ fn a_real_pointer_pulls_and_a_bad_value_typed_in_the_panel_changes_nothing() {
     let out = child.wait_with_output().unwrap();
     ran(&out);
     let lines = frames(&stats);
+    // Input latency: the frames presented after the button went down, up to the first that
+    // draws the pull.
+    let after: Vec<_> = lines
+        .iter()
+        .filter(|l| l["unix_s"].as_f64().unwrap() > pressed)
+        .collect();
+    let latency = after
+        .iter()
+        .position(|l| !l["interaction"].is_null())
+        .expect("no frame showed the pull")
+        + 1;
+    println!("input latency: {latency} frames");
+    // The floor is 3 frames; this machine measures 1 to 4 (the clock starts before
+    // xdotool itself starts). The bound catches a pull that waits for whole ticks or frames.
     assert!(
-        lines.iter().any(|l| !l["interaction"].is_null()),
-        "no frame showed the pull"
+        latency <= 5,
+        "the pull was drawn {latency} frames after the press"
     );
     let error = lines
         .iter()

@@ -50,6 +50,21 @@ def test_view_returns_the_same_simulation_advanced_to_the_script_s_end(display, 
     assert again is sim
 
 
+def test_script_times_count_from_the_start_and_run_on_while_paused(display, tmp_path):
+    sim = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=300))
+    sim.advance(0.2)
+    path = tmp_path / "pause.jsonl"
+    events = [
+        {"t": 0.05, "event": "key", "key": "space"},
+        {"t": 0.15, "event": "key", "key": "space"},
+        {"t": 0.25, "event": "quit"},
+    ]
+    path.write_text("\n".join(json.dumps(e) for e in events))
+    sphfluid.view(sim, script=path, width=320, height=240)
+    # Paused at 0.25 s; the resume plays after 0.1 s of wall time; the quit at 0.45 s.
+    assert abs(sim.time - 0.45) < 1e-6
+
+
 def test_view_of_a_scene_builds_its_simulation(display, tmp_path):
     scene = sphfluid.Scene.dam_break(particles=300)
     sim = sphfluid.view(scene, script=quit_at(tmp_path, 0.1), width=320, height=240)

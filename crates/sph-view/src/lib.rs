@@ -67,6 +67,12 @@ pub fn view(sim: &mut Simulation, options: &ViewOptions) -> Result<ViewReport> {
         resolution: sim.resolution(),
         camera,
     };
+    // Script times count from the simulation's time when the window opens.
+    let mut options = options.clone();
+    if let Some(script) = &mut options.script {
+        script.events.iter_mut().for_each(|e| e.t += sim.time());
+    }
+    let options = &options;
     let times = options
         .script
         .as_ref()
@@ -76,7 +82,7 @@ pub fn view(sim: &mut Simulation, options: &ViewOptions) -> Result<ViewReport> {
     let (sender, receiver) = std::sync::mpsc::channel();
     let content = content(&shared, sender);
     let started = (Instant::now(), sim.time());
-    let frames = std::thread::scope(|scope| {
+    let outcome = std::thread::scope(|scope| {
         let stepper = Stepper::new(sim, shared.clone(), receiver, times)?;
         let thread = scope.spawn(move || stepper.run());
         let mut app = App::new(options, content);
@@ -90,12 +96,14 @@ pub fn view(sim: &mut Simulation, options: &ViewOptions) -> Result<ViewReport> {
             .join()
             .map_err(|_| ViewError::Thread("it panicked".into()))?;
         result.map(|()| frames)
-    })?;
+    });
+    // Saved even when the window failed: the session's state is not lost with it.
     if let Some(path) = &options.save_on_exit {
         let json =
             serde_json::to_string(&sim.checkpoint()).map_err(|e| error::io(path)(e.into()))?;
         std::fs::write(path, json).map_err(error::io(path))?;
     }
+    let frames = outcome?;
     Ok(ViewReport {
         frames,
         simulated: sim.time() - started.1,

@@ -253,13 +253,13 @@ impl Panel {
                 }
             });
         if chosen != current {
-            let mut next = scene.clone();
-            next.pressure = if Solver::of(&self.original.pressure) == chosen {
+            let pressure = if Solver::of(&self.original.pressure) == chosen {
                 self.original.pressure
             } else {
                 chosen.model()
             };
-            self.send(requests, Command::Retune(Box::new(next)));
+            let edit = move |scene: &mut Scene| scene.pressure = pressure;
+            self.send(requests, Command::Edit(Box::new(edit)));
         }
         for field in Field::ALL {
             if field == Field::Iterations && current != Solver::Pbf {
@@ -271,23 +271,25 @@ impl Panel {
             let before = self.emitting;
             ui.checkbox(&mut self.emitting, "emitters pour");
             if self.emitting != before {
-                let next = self.emitters(scene, s.time);
-                self.send(requests, Command::Retune(Box::new(next)));
+                let edit = self.emitters(s.time);
+                self.send(requests, Command::Edit(edit));
             }
         }
     }
 
-    /// The scene with the emitters pouring as the scene says, or stopped now.
-    fn emitters(&self, scene: &Scene, now: f64) -> Scene {
-        let mut next = scene.clone();
-        for (e, own) in next.emitters.iter_mut().zip(&self.original.emitters) {
-            e.stop = if self.emitting {
-                own.stop
-            } else {
-                Some((now as f32).max(e.start))
-            };
-        }
-        next
+    /// The emitters pouring as the scene says, or stopped at `now` (s).
+    fn emitters(&self, now: f64) -> crate::stepper::Edit {
+        let own: Vec<Option<f32>> = self.original.emitters.iter().map(|e| e.stop).collect();
+        let emitting = self.emitting;
+        Box::new(move |scene: &mut Scene| {
+            for (e, stop) in scene.emitters.iter_mut().zip(own) {
+                e.stop = if emitting {
+                    stop
+                } else {
+                    Some((now as f32).max(e.start))
+                };
+            }
+        })
     }
 
     fn field(
@@ -319,7 +321,8 @@ impl Panel {
                 Ok(command) => self.send(requests, command),
                 Err(e) => self.input_error = Some(e),
             }
-            self.shown.insert(field, now);
+            // The field shows the simulation's value again once it is refused or applied.
+            self.shown.remove(&field);
         } else if !response.has_focus() && self.shown.get(&field) != Some(&now) {
             *text = now.clone();
             self.shown.insert(field, now);
@@ -373,36 +376,43 @@ fn apply(field: Field, typed: &str, s: &Snapshot) -> Result<Command, String> {
             .map_err(|_| format!("{}: {typed:?} is not a number ({allowed})", field.key()))
     };
     let off = typed.is_empty() || typed.eq_ignore_ascii_case("off");
-    let mut next = (*s.scene).clone();
-    match field {
+    let edit: crate::stepper::Edit = match field {
         Field::Viscosity => {
-            next.viscosity = if off {
+            let mu = if off {
                 None
             } else {
-                Some(Viscosity {
-                    mu: number("Pa·s, or blank for off")?,
-                })
+                Some(number("Pa·s, or blank for off")?)
             };
+            Box::new(move |scene: &mut Scene| scene.viscosity = mu.map(|mu| Viscosity { mu }))
         }
         Field::SurfaceTension => {
-            next.surface_tension = if off {
+            let sigma = if off {
                 None
             } else {
-                let sigma = number("N/m, or blank for off")?;
-                let own = next
-                    .surface_tension
-                    .unwrap_or(SurfaceTension::muller2003(sigma, 7.065));
-                Some(SurfaceTension { sigma, ..own })
+                Some(number("N/m, or blank for off")?)
             };
+            Box::new(move |scene: &mut Scene| {
+                scene.surface_tension = sigma.map(|sigma| {
+                    let own = scene
+                        .surface_tension
+                        .unwrap_or(SurfaceTension::muller2003(sigma, 7.065));
+                    SurfaceTension { sigma, ..own }
+                });
+            })
         }
-        Field::Cfl => next.time.cfl = number("a positive number")?,
+        Field::Cfl => {
+            let cfl = number("a positive number")?;
+            Box::new(move |scene: &mut Scene| scene.time.cfl = cfl)
+        }
         Field::Iterations => {
-            let PressureModel::Pbf(p) = &mut next.pressure else {
-                return Err("iterations: only PBF iterates".into());
-            };
-            p.iterations = typed
+            let iterations: u32 = typed
                 .parse()
                 .map_err(|_| format!("iterations: {typed:?} is not a whole number ≥ 1"))?;
+            Box::new(move |scene: &mut Scene| {
+                if let PressureModel::Pbf(p) = &mut scene.pressure {
+                    p.iterations = iterations;
+                }
+            })
         }
         Field::Strength => {
             return Ok(Command::Interaction {
@@ -416,8 +426,8 @@ fn apply(field: Field, typed: &str, s: &Snapshot) -> Result<Command, String> {
                 radius: number("metres")?,
             });
         }
-    }
-    Ok(Command::Retune(Box::new(next)))
+    };
+    Ok(Command::Edit(edit))
 }
 
 /// Every control, in a window F1 opens and closes.

@@ -1,7 +1,10 @@
 //! Scripts: timed pointer and key events for repeatable demos and tests. A script is a JSON-lines
-//! file, one event per line, at non-decreasing simulated times `t` (s); pixel coordinates are the
-//! window's. Events reach the viewer exactly as a person's would, and the simulation waits at each
-//! event's time until the viewer has handled it, so the same script gives the same particles.
+//! file, one event per line, at non-decreasing simulated times `t` (s, counted from the
+//! simulation's time when the window opens); pixel coordinates are the window's. Events reach the
+//! viewer exactly as a person's would (a person's own pointer and keys are ignored meanwhile), and
+//! the simulation waits at each event's time until the viewer has handled it, so the same script
+//! gives the same particles. While the simulation is paused, the next event plays once as much
+//! wall time has passed as simulated time lay ahead of it.
 //!
 //! ```text
 //! {"t": 0.5, "event": "move", "x": 640, "y": 300}

@@ -13,6 +13,8 @@ pub(crate) struct FrameLine {
     pub frame: u64,
     /// Wall time since the window opened, s.
     pub wall_s: f64,
+    /// When the frame was presented, s since the Unix epoch (to line it up with outside events).
+    pub unix_s: f64,
     /// CPU time to build and submit the frame, ms.
     pub draw_ms: f32,
     pub sim_time: f64,

@@ -40,8 +40,11 @@ pub enum ColourBy {
     Pressure,
 }
 
+/// A change to the simulation's settings, made to its scene as it is when the change arrives
+/// (so that two quick edits do not undo each other).
+pub(crate) type Edit = Box<dyn FnOnce(&mut Scene) + Send>;
+
 /// What the window asks of the simulation.
-#[derive(Debug)]
 pub(crate) enum Command {
     TogglePause,
     StepOnce,
@@ -71,8 +74,8 @@ pub(crate) enum Command {
         angle: f32,
     },
     Drop,
-    /// Go on with these settings (validated like a scene file).
-    Retune(Box<Scene>),
+    /// Go on with the settings this edit makes (validated like a scene file).
+    Edit(Edit),
     /// The strength (m/s²) and radius (m) of the next pull.
     Interaction {
         strength: f32,
@@ -141,6 +144,8 @@ struct Pull {
 
 struct Grabbed {
     index: usize,
+    /// Its velocities (m/s, rad/s) before it was grabbed, restored when it is dropped.
+    before: (Vec3, Vec3),
     anchor: Vec3,
     pose: Pose,
     axis: Vec3,
@@ -170,6 +175,8 @@ pub(crate) struct Stepper<'a> {
     message: Option<String>,
     pace: (Instant, f64),
     history: VecDeque<(Instant, f64)>,
+    /// Commands that ended a tick early, applied after it.
+    arrived: Vec<Command>,
 }
 
 impl<'a> Stepper<'a> {
@@ -210,6 +217,7 @@ impl<'a> Stepper<'a> {
             message: None,
             pace: (Instant::now(), 0.0),
             history: VecDeque::new(),
+            arrived: Vec::new(),
         })
     }
 
@@ -259,29 +267,57 @@ impl<'a> Stepper<'a> {
         self.reanchor();
     }
 
-    /// Applies what has arrived, waiting at most `timeout` for the first command.
+    /// Applies what has arrived, waiting at most `timeout` for the first command, and
+    /// publishes at once if anything changed (a pull is drawn without waiting for a tick).
     fn wait(&mut self, timeout: Duration) {
+        let mut applied = false;
         match self.commands.recv_timeout(timeout) {
-            Ok(c) => self.apply(c),
+            Ok(c) => {
+                self.apply(c);
+                applied = true;
+            }
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => self.shared.quit.store(true, Ordering::Relaxed),
         }
         while let Ok(c) = self.commands.try_recv() {
             self.apply(c);
+            applied = true;
+        }
+        if applied {
+            self.publish(None);
         }
     }
 
+    /// Advances one tick. Without a script, a command that arrives mid-tick ends it early (after
+    /// at least one substep), so that a person's drag acts within a substep rather than a tick.
     fn tick(&mut self) {
         self.step_once = false;
         self.steer_grabbed();
         let target = self.sim.time() + TICK;
         let quit = self.shared.quit.clone();
-        if let Err(e) = self
-            .sim
-            .advance_to_while(target, || !quit.load(Ordering::Relaxed))
-        {
+        let interruptible = self.script_times.is_empty();
+        let (commands, arrived) = (&self.commands, &mut self.arrived);
+        let mut substeps = 0;
+        let result = self.sim.advance_to_while(target, || {
+            substeps += 1;
+            if quit.load(Ordering::Relaxed) {
+                return false;
+            }
+            if interruptible
+                && substeps > 1
+                && let Ok(c) = commands.try_recv()
+            {
+                arrived.push(c);
+                return false;
+            }
+            true
+        });
+        if let Err(e) = result {
             self.error = Some(format!("the step failed and the simulation is paused: {e}"));
             self.paused = true;
+        }
+        for c in std::mem::take(&mut self.arrived) {
+            self.apply(c);
         }
     }
 
@@ -343,7 +379,11 @@ impl<'a> Stepper<'a> {
             Command::MoveGrabbed { ray } => self.move_grabbed(&ray),
             Command::Tilt { angle } => self.tilt(angle),
             Command::Drop => self.drop_grabbed(),
-            Command::Retune(scene) => self.retune(*scene),
+            Command::Edit(edit) => {
+                let mut scene = self.sim.scene().clone();
+                edit(&mut scene);
+                self.retune(scene);
+            }
             Command::Interaction { strength, radius } => self.set_pull(strength, radius),
             Command::Colour(c) => self.colour = c,
             Command::Save(path) => self.save(&path),
@@ -354,18 +394,18 @@ impl<'a> Stepper<'a> {
 
     fn outcome(&mut self, result: Result<(), String>, done: Option<String>) {
         match result {
-            Ok(()) => {
+            Ok(()) if done.is_some() => {
                 self.error = None;
-                if done.is_some() {
-                    self.message = done;
-                }
+                self.message = done;
             }
+            Ok(()) => {}
             Err(e) => self.error = Some(e),
         }
     }
 
     fn reset(&mut self) {
-        let scene = self.sim.scene().clone();
+        let mut scene = self.sim.scene().clone();
+        scene.interaction = self.own_interaction;
         let result = Simulation::from_checkpoint(self.initial.clone()).and_then(|mut fresh| {
             if &scene != fresh.scene() {
                 fresh.retune(scene)?;
@@ -390,8 +430,18 @@ impl<'a> Stepper<'a> {
         self.outcome(result, Some("settings applied".into()));
     }
 
-    /// Checks a pull's settings as a scene file's interaction is checked.
+    /// Checks a pull's settings as a scene file's interaction is checked, with a strength ≥ 0
+    /// (shift pushes) and a radius from one to a hundred support radii (the wheel's range).
     fn set_pull(&mut self, strength: f32, radius: f32) {
+        let h = self.sim.resolution().support_radius;
+        if !(strength >= 0.0 && (h..=100.0 * h).contains(&radius)) {
+            self.error = Some(format!(
+                "interaction: strength must be ≥ 0 m/s² (shift-drag pushes) and radius in \
+                 [{h}, {}] m, got {strength} and {radius}",
+                100.0 * h
+            ));
+            return;
+        }
         let mut scene = self.sim.scene().clone();
         scene.interaction = Some(Interaction {
             position: self.centre,
@@ -478,11 +528,15 @@ impl<'a> Stepper<'a> {
         let Some((index, t)) = pick::collider(ray, &self.meshes, &self.poses()) else {
             return;
         };
-        let Ok(pose) = self.sim.collider_pose(index) else {
+        let (Ok(pose), Ok(before)) = (
+            self.sim.collider_pose(index),
+            self.sim.collider_velocity(index),
+        ) else {
             return;
         };
         self.grabbed = Some(Grabbed {
             index,
+            before,
             anchor: ray.at(t),
             pose,
             axis: ray.forward,
@@ -533,8 +587,7 @@ impl<'a> Stepper<'a> {
 
     fn drop_grabbed(&mut self) {
         let Some(g) = self.grabbed.take() else { return };
-        let own = &self.sim.scene().colliders[g.index];
-        let (linear, angular) = (own.velocity, own.angular_velocity);
+        let (linear, angular) = g.before;
         let result = self
             .sim
             .set_collider_velocity(g.index, linear, angular)

@@ -136,6 +136,8 @@ struct Live {
     cache: PanelCache,
     /// When the last frame began.
     frame_started: Instant,
+    /// When the window first saw the simulation paused (a script's clock while it is).
+    paused_since: Option<Instant>,
     /// The drawing's own rayon pool: in the simulation's, its sorts would queue behind steps.
     pool: Arc<rayon::ThreadPool>,
 }
@@ -251,6 +253,7 @@ impl<'o> App<'o> {
             readback: Readback::new(gpu.device(), config.width, config.height, config.format),
             cache: PanelCache::new(gpu.device(), &config),
             frame_started: Instant::now(),
+            paused_since: None,
             window,
             surface,
             config,
@@ -352,16 +355,30 @@ impl<'o> App<'o> {
     }
 
     /// Plays the script's events that fall in the tick the simulation waits to take.
+    /// While the simulation is paused, simulated time stands still: the next event then plays
+    /// when as much wall time has passed since the pause as simulated time lay ahead of it.
     fn play_script(&mut self, event_loop: &ActiveEventLoop, snapshot: &Snapshot) {
-        let Some(at) = snapshot.waiting else { return };
-        let Some(next) = self.live.as_ref().map(|l| l.script_next) else {
-            return;
+        let Some(live) = &mut self.live else { return };
+        let next = live.script_next;
+        if !snapshot.paused || snapshot.waiting.is_some() {
+            live.paused_since = None;
+        } else if live.paused_since.is_none() {
+            live.paused_since = Some(Instant::now());
+        }
+        let until = match (snapshot.waiting, live.paused_since, self.script.get(next)) {
+            (Some(at), _, _) => at + TICK - 1e-9,
+            (None, Some(since), Some(e))
+                if since.elapsed().as_secs_f64() >= e.t - snapshot.time =>
+            {
+                e.t + 1e-9
+            }
+            _ => return,
         };
         if snapshot.script_done != next {
             return;
         }
         let mut k = next;
-        while k < self.script.len() && self.script[k].t < at + TICK - 1e-9 {
+        while k < self.script.len() && self.script[k].t < until {
             let action = self.script[k].action.clone();
             self.input(event_loop, &action);
             k += 1;
@@ -417,6 +434,9 @@ impl<'o> App<'o> {
             let line = FrameLine {
                 frame: self.frames,
                 wall_s: self.opened.elapsed().as_secs_f64(),
+                unix_s: std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0.0, |d| d.as_secs_f64()),
                 draw_ms: live.figures.draw_ms,
                 sim_time: s.time,
                 steps,
@@ -573,8 +593,13 @@ impl Live {
             self.readback.copy(&mut encoder, &texture.texture);
         }
         queue.submit(extra.into_iter().chain([encoder.finish()]));
-        if let Some(path) = shot {
-            self.readback.save(&device, &path)?;
+        if let Some(path) = shot
+            && let Err(e) = self.readback.save(&device, &path)
+        {
+            if options.record.is_some() {
+                return Err(e);
+            }
+            self.panel.input_error = Some(format!("screenshot: {e}"));
         }
         self.window.pre_present_notify();
         queue.present(texture);
@@ -819,6 +844,18 @@ impl ApplicationHandler for App<'_> {
                     | WindowEvent::Focused(_)
             );
         live.cache.dirty |= panel_input;
+        // A script's run is repeatable only if nothing else moves the pointer or presses keys.
+        let scripted = !self.script.is_empty();
+        let person = matches!(
+            event,
+            WindowEvent::CursorMoved { .. }
+                | WindowEvent::MouseInput { .. }
+                | WindowEvent::MouseWheel { .. }
+                | WindowEvent::KeyboardInput { .. }
+        );
+        if scripted && person {
+            return;
+        }
         match event {
             WindowEvent::CloseRequested => self.close(event_loop),
             WindowEvent::Resized(size) => {

@@ -117,7 +117,9 @@ impl Simulation {
         let mut c = self.checkpoint();
         c.scene_hash = scene.hash();
         c.scene = scene;
-        *self = Simulation::from_checkpoint(c)?;
+        // The particles are live, not read from a file: a collider pushed into the fluid may
+        // hold some where a loaded checkpoint would be refused, and they are kept as they are.
+        *self = Simulation::restore(c, false)?;
         Ok(())
     }
 
@@ -127,6 +129,11 @@ impl Simulation {
     /// one point or on the wrong side of a collider, or whose time is negative or past
     /// [`MAX_TIME`].
     pub fn from_checkpoint(c: Checkpoint) -> Result<Self> {
+        Self::restore(c, true)
+    }
+
+    /// The simulation `c` holds; `check_particles` checks its particles as a file's are.
+    fn restore(c: Checkpoint, check_particles: bool) -> Result<Self> {
         let hash = c.scene.hash();
         if hash != c.scene_hash {
             return Err(invalid(
@@ -157,16 +164,18 @@ impl Simulation {
             }
             e.restore(*p);
         }
-        check_ids(&c.ids, c.next_id, sim.id_budget())?;
-        super::check_all("checkpoint.positions", &c.positions)?;
-        super::check_all("checkpoint.velocities", &c.velocities)?;
-        super::coincident::check_distinct(
-            "checkpoint.positions",
-            &[],
-            &c.positions,
-            sim.coincident_distance(),
-        )?;
-        sim.check_sides("checkpoint.positions", &c.positions)?;
+        if check_particles {
+            check_ids(&c.ids, c.next_id, sim.id_budget())?;
+            super::check_all("checkpoint.positions", &c.positions)?;
+            super::check_all("checkpoint.velocities", &c.velocities)?;
+            super::coincident::check_distinct(
+                "checkpoint.positions",
+                &[],
+                &c.positions,
+                sim.coincident_distance(),
+            )?;
+            sim.check_sides("checkpoint.positions", &c.positions)?;
+        }
         let n = c.positions.len();
         sim.positions = c.positions;
         sim.velocities = c.velocities;
