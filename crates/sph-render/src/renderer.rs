@@ -2,13 +2,14 @@
 
 use crate::camera::Camera;
 use crate::colour::Colouring;
-use crate::error::{RenderError, Result, invalid};
+use crate::error::{Result, invalid};
 use crate::gpu::Gpu;
 use crate::image::Image;
 use crate::occlusion::Occlusion;
 use crate::pipelines::mesh::{GpuMesh, MeshDraw, MeshPipeline, MeshStyle};
 use crate::pipelines::splat::SplatPipeline;
 use crate::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, globals, globals_layout};
+use crate::readback::Readback;
 use crate::trimesh::TriangleMesh;
 use glam::{Mat4, Vec3};
 use rayon::prelude::*;
@@ -90,8 +91,7 @@ pub struct Renderer {
     colour: wgpu::Texture,
     colour_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
-    readback: wgpu::Buffer,
-    padded_row: u32,
+    readback: Readback,
     globals: wgpu::Buffer,
     globals_group: wgpu::BindGroup,
     splats: SplatPipeline,
@@ -140,15 +140,7 @@ impl Renderer {
                 "renderer: image size {width}x{height}: each side must be in 1..={max}"
             )));
         }
-        let padded_row = (width * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-        let readback_size = u64::from(padded_row) * u64::from(height);
-        if readback_size > limits.max_buffer_size {
-            return Err(invalid(format!(
-                "renderer: a {width}x{height} image needs a {readback_size}-byte readback buffer; \
-                 this adapter allows {}",
-                limits.max_buffer_size
-            )));
-        }
+        let readback = Readback::new(&gpu, width, height, format)?;
         let device = &gpu.device;
         let extent = wgpu::Extent3d {
             width,
@@ -157,12 +149,6 @@ impl Renderer {
         };
         let colour = target(device, extent, format, wgpu::TextureUsages::COPY_SRC);
         let depth = target(device, extent, DEPTH_FORMAT, wgpu::TextureUsages::empty());
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: readback_size,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
         let layout = globals_layout(device);
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("globals"),
@@ -189,7 +175,6 @@ impl Renderer {
             depth_view: depth.create_view(&Default::default()),
             colour,
             readback,
-            padded_row,
             globals,
             globals_group,
             width,
@@ -229,9 +214,9 @@ impl Renderer {
     /// or more data than the adapter's buffers hold.
     pub fn render(&mut self, frame: &Frame<'_>) -> Result<Image> {
         let mut encoder = self.encode(frame, None)?;
-        self.copy_to_readback(&mut encoder);
+        self.readback.copy(&mut encoder, &self.colour);
         self.gpu.queue.submit([encoder.finish()]);
-        let mut image = Image::new(self.width, self.height, self.read_back()?)?;
+        let mut image = Image::new(self.width, self.height, self.readback.read(&self.gpu)?)?;
         image.metadata = vec![
             (
                 "Software".into(),
@@ -421,61 +406,6 @@ impl Renderer {
         self.meshes.draw_solid(&mut pass, draws);
         self.splats.draw(&mut pass);
         self.meshes.draw_glass(&mut pass, draws);
-    }
-
-    fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.colour,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.height),
-                },
-            },
-            wgpu::Extent3d {
-                width: self.width,
-                height: self.height,
-                depth_or_array_layers: 1,
-            },
-        );
-    }
-
-    /// Maps the readback buffer and strips the 256-byte row padding.
-    fn read_back(&self) -> Result<Vec<u8>> {
-        let slice = self.readback.slice(..);
-        let (sender, receiver) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = sender.send(r);
-        });
-        self.gpu
-            .device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Device(format!("waiting for the frame: {e}")))?;
-        receiver
-            .recv()
-            .map_err(|e| RenderError::Device(format!("readback never completed: {e}")))?
-            .map_err(|e| RenderError::Device(format!("mapping the readback buffer: {e}")))?;
-        let row = self.width as usize * 4;
-        let rgba = slice.get_mapped_range().map(|mapped| {
-            let mut rgba = Vec::with_capacity(row * self.height as usize);
-            for chunk in mapped.chunks(self.padded_row as usize) {
-                rgba.extend_from_slice(&chunk[..row]);
-            }
-            if self.format == wgpu::TextureFormat::Bgra8UnormSrgb {
-                rgba.chunks_exact_mut(4).for_each(|p| p.swap(0, 2));
-            }
-            rgba
-        });
-        // Unmapped whatever happened, so that the next frame can copy into it.
-        self.readback.unmap();
-        rgba.map_err(|e| RenderError::Device(format!("reading the readback buffer: {e}")))
     }
 }
 

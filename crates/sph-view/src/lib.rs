@@ -25,7 +25,6 @@ mod options;
 mod orbit;
 mod panel;
 mod pick;
-mod present;
 pub mod script;
 mod stats;
 mod stepper;

@@ -175,6 +175,9 @@ pub(crate) struct Stepper<'a> {
     message: Option<String>,
     pace: (Instant, f64),
     history: VecDeque<(Instant, f64)>,
+    /// The settings as last applied, shared with every snapshot rather than copied into each
+    /// (its interaction is not kept current: snapshots carry that apart).
+    scene: Arc<Scene>,
     /// Commands that ended a tick early, applied after it.
     arrived: Vec<Command>,
 }
@@ -196,6 +199,7 @@ impl<'a> Stepper<'a> {
         let centre = bounds.map_or_else(|| centroid(sim.positions()), |(lo, hi)| (lo + hi) * 0.5);
         let resolution = sim.resolution();
         let own = scene.interaction;
+        let shared_scene = Arc::new(scene.clone());
         Ok(Self {
             initial: sim.checkpoint(),
             own_interaction: own,
@@ -218,6 +222,7 @@ impl<'a> Stepper<'a> {
             pace: (Instant::now(), 0.0),
             history: VecDeque::new(),
             arrived: Vec::new(),
+            scene: shared_scene,
         })
     }
 
@@ -256,28 +261,32 @@ impl<'a> Stepper<'a> {
     fn wait_for_script(&mut self, at: f64) {
         self.publish(Some(at));
         while !self.quitting() && self.script_due() == Some(at) {
-            match self.commands.recv_timeout(Duration::from_millis(100)) {
-                Ok(c) => self.apply(c),
-                Err(RecvTimeoutError::Timeout) => {}
-                Err(RecvTimeoutError::Disconnected) => {
-                    self.shared.quit.store(true, Ordering::Relaxed)
-                }
+            if let Some(c) = self.receive(Duration::from_millis(100)) {
+                self.apply(c);
             }
         }
         self.reanchor();
+    }
+
+    /// The next command within `timeout`; a window that has gone away means quit.
+    fn receive(&mut self, timeout: Duration) -> Option<Command> {
+        match self.commands.recv_timeout(timeout) {
+            Ok(c) => Some(c),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => {
+                self.shared.quit.store(true, Ordering::Relaxed);
+                None
+            }
+        }
     }
 
     /// Applies what has arrived, waiting at most `timeout` for the first command, and
     /// publishes at once if anything changed (a pull is drawn without waiting for a tick).
     fn wait(&mut self, timeout: Duration) {
         let mut applied = false;
-        match self.commands.recv_timeout(timeout) {
-            Ok(c) => {
-                self.apply(c);
-                applied = true;
-            }
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => self.shared.quit.store(true, Ordering::Relaxed),
+        if let Some(c) = self.receive(timeout) {
+            self.apply(c);
+            applied = true;
         }
         while let Ok(c) = self.commands.try_recv() {
             self.apply(c);
@@ -414,6 +423,7 @@ impl<'a> Stepper<'a> {
         });
         let result = result.map(|fresh| {
             *self.sim = fresh;
+            self.scene = Arc::new(self.sim.scene().clone());
             self.pull = None;
             self.grabbed = None;
             self.reanchor();
@@ -427,6 +437,9 @@ impl<'a> Stepper<'a> {
     fn retune(&mut self, mut scene: Scene) {
         scene.interaction = self.sim.interaction();
         let result = self.sim.retune(scene).map_err(|e| e.to_string());
+        if result.is_ok() {
+            self.scene = Arc::new(self.sim.scene().clone());
+        }
         self.outcome(result, Some("settings applied".into()));
     }
 
@@ -631,7 +644,7 @@ impl<'a> Stepper<'a> {
             pull_strength: self.strength,
             pull_radius: self.radius,
             grabbed: self.grabbed.as_ref().map(|g| g.index),
-            scene: Arc::new(self.sim.scene().clone()),
+            scene: self.scene.clone(),
             error: self.error.clone(),
             message: self.message.clone(),
             waiting,

@@ -6,13 +6,14 @@ use crate::error::{Result, ViewError};
 use crate::options::ViewOptions;
 use crate::orbit::Orbit;
 use crate::panel::{FrameFigures, Panel, RenderMode, Request};
-use crate::present::Readback;
 use crate::script::{Action, Button, Event};
 use crate::stats::{FrameLine, Stats};
 use crate::stepper::{ColourBy, Command, Shared, Snapshot, TICK};
 use glam::Vec2;
 use sph_core::Resolution;
-use sph_render::{ColliderMeshes, ColourMap, Colouring, Frame, Gpu, Renderer, Splats, WATER};
+use sph_render::{
+    ColliderMeshes, ColourMap, Colouring, Frame, Gpu, Readback, Renderer, Splats, WATER,
+};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -250,7 +251,7 @@ impl<'o> App<'o> {
             std::fs::create_dir_all(dir).map_err(crate::error::io(dir))?;
         }
         Ok(Live {
-            readback: Readback::new(gpu.device(), config.width, config.height, config.format),
+            readback: Readback::new(&gpu, config.width, config.height, config.format)?,
             cache: PanelCache::new(gpu.device(), &config),
             frame_started: Instant::now(),
             paused_since: None,
@@ -391,21 +392,15 @@ impl<'o> App<'o> {
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
         let started = Instant::now();
-        let snapshot = match &self.content {
-            Content::Simulation { shared, .. } => Some(shared.latest()),
-            Content::Failure(_) => None,
+        let (snapshot, resolution, failure) = match &self.content {
+            Content::Simulation {
+                shared, resolution, ..
+            } => (Some(shared.latest()), Some(*resolution), None),
+            Content::Failure(message) => (None, None, Some(message.clone())),
         };
         if let Some(s) = &snapshot {
             self.play_script(event_loop, s);
         }
-        let failure = match &self.content {
-            Content::Failure(message) => Some(message.clone()),
-            Content::Simulation { .. } => None,
-        };
-        let resolution = match &self.content {
-            Content::Simulation { resolution, .. } => Some(*resolution),
-            Content::Failure(_) => None,
-        };
         let Some(live) = &mut self.live else {
             return Ok(());
         };
@@ -470,22 +465,13 @@ impl Live {
         self.renderer =
             Renderer::with_format(&self.gpu, config.width, config.height, self.view_format)?;
         if self.colliders.is_some() {
-            let scene = self.panel_scene();
-            self.colliders = Some(ColliderMeshes::new(&mut self.renderer, &scene.colliders)?);
+            let colliders = &self.panel.original.colliders;
+            self.colliders = Some(ColliderMeshes::new(&mut self.renderer, colliders)?);
         }
-        self.readback = Readback::new(
-            self.gpu.device(),
-            config.width,
-            config.height,
-            config.format,
-        );
+        self.readback = Readback::new(&self.gpu, config.width, config.height, config.format)?;
         self.cache = PanelCache::new(self.gpu.device(), &config);
         self.config = config;
         Ok(())
-    }
-
-    fn panel_scene(&self) -> sph_core::Scene {
-        self.panel.original.clone()
     }
 
     fn count(&mut self, started: Instant, snapshot: Option<&Snapshot>) {
@@ -594,7 +580,7 @@ impl Live {
         }
         queue.submit(extra.into_iter().chain([encoder.finish()]));
         if let Some(path) = shot
-            && let Err(e) = self.readback.save(&device, &path)
+            && let Err(e) = self.save_shot(&path)
         {
             if options.record.is_some() {
                 return Err(e);
@@ -687,6 +673,16 @@ impl Live {
             .forget_lifetime();
         self.egui_renderer.render(&mut pass, &output.jobs, &screen);
         extra
+    }
+
+    /// Writes the swapchain image copied this frame to `path` as a PNG.
+    fn save_shot(&self, path: &std::path::Path) -> Result<()> {
+        let mut rgba = self.readback.read(&self.gpu)?;
+        // The swapchain's alpha is the compositor's business; the picture is opaque.
+        rgba.chunks_exact_mut(4).for_each(|p| p[3] = 255);
+        let (width, height) = (self.config.width, self.config.height);
+        sph_render::Image::new(width, height, rgba)?.save_png(path)?;
+        Ok(())
     }
 
     /// Where this frame's image is written, if anywhere: the record folder, or a screenshot.
