@@ -302,8 +302,13 @@ fn a_real_pointer_pulls_and_a_bad_value_typed_in_the_panel_changes_nothing() {
         &cy.to_string(),
     ]);
     x.xdotool(&["click", "1"]);
+    // As a person does, with frames between the click and the keys. Typed within milliseconds
+    // of the click (as xdotool does), the click, the keys and the Enter could fall in one frame
+    // of the panel's, and the Enter went unreported in 2 runs of 20.
+    std::thread::sleep(Duration::from_millis(300));
     x.xdotool(&["key", "ctrl+a"]);
     x.xdotool(&["type", "--", "-5"]);
+    std::thread::sleep(Duration::from_millis(300));
     x.xdotool(&["key", "Return"]);
     std::thread::sleep(Duration::from_millis(800));
     x.xdotool(&["mousemove", "--window", &window, "1000", "600"]);
@@ -312,23 +317,26 @@ fn a_real_pointer_pulls_and_a_bad_value_typed_in_the_panel_changes_nothing() {
     let out = child.wait_with_output().unwrap();
     ran(&out);
     let lines = frames(&stats);
-    // Input latency: the frames presented after the button went down, up to the first that
-    // draws the pull.
-    let after: Vec<_> = lines
+    // Input latency: the frames presented after the window took the press, up to the first
+    // that draws the pull (the frame being drawn when the press came counts). Counted from
+    // before xdotool runs, the figure also holds xdotool's own start.
+    let pulled = |after: f64| {
+        lines
+            .iter()
+            .filter(|l| l["unix_s"].as_f64().unwrap() > after)
+            .position(|l| !l["interaction"].is_null())
+            .expect("no frame showed the pull")
+            + 1
+    };
+    let taken = lines
         .iter()
-        .filter(|l| l["unix_s"].as_f64().unwrap() > pressed)
-        .collect();
-    let latency = after
-        .iter()
-        .position(|l| !l["interaction"].is_null())
-        .expect("no frame showed the pull")
-        + 1;
-    println!("input latency: {latency} frames");
-    // The floor is 3 frames; this machine measures 1 to 4 (the clock starts before
-    // xdotool itself starts). The bound catches a pull that waits for whole ticks or frames.
+        .find_map(|l| l["pressed_unix_s"].as_f64())
+        .expect("the window took the press");
+    let (latency, with_xdotool) = (pulled(taken), pulled(pressed));
+    println!("input latency: {latency} frames ({with_xdotool} from before xdotool's start)");
     assert!(
-        latency <= 5,
-        "the pull was drawn {latency} frames after the press"
+        latency <= 3,
+        "the pull was drawn {latency} frames after the window took the press"
     );
     let error = lines
         .iter()

@@ -394,6 +394,45 @@ fn advance_stops_between_substeps_when_asked_and_resumes_on_the_same_path() {
     assert_eq!(parted.positions(), whole.positions());
 }
 
+/// A viewer's ticks: `advance_past_while` ends at or after each target, in the steps a run
+/// toward a far target takes (none shortened to land on a tick), so in no more steps than
+/// `advance_to` takes landing on every tick.
+#[test]
+fn advance_past_takes_whole_steps_and_ends_at_or_after_each_target() {
+    let scene = sph_core::presets::dam_break(500);
+    let mut past = Simulation::new(scene.clone()).unwrap();
+    let mut landing = Simulation::new(scene.clone()).unwrap();
+    let (mut steps_past, mut steps_landing) = (0, 0);
+    for k in 1..=6 {
+        let target = k as f64 / 60.0;
+        let before = past.time();
+        past.advance_past_while(target, || true).unwrap();
+        steps_past += past.diagnostics().substeps;
+        let last_dt = (past.time() - before) / f64::from(past.diagnostics().substeps.max(1));
+        assert!(past.time() >= target, "tick {k} ends at {}", past.time());
+        assert!(
+            past.time() - target < 2.0 * last_dt,
+            "tick {k} overshoots by {} s",
+            past.time() - target
+        );
+        landing.advance_to(target).unwrap();
+        steps_landing += landing.diagnostics().substeps;
+    }
+    let mut far = Simulation::new(scene).unwrap();
+    let mut asked = 0;
+    far.advance_to_while(10.0, || {
+        asked += 1;
+        asked <= steps_past
+    })
+    .unwrap();
+    assert_eq!(far.time(), past.time());
+    assert_eq!(far.positions(), past.positions());
+    assert!(
+        steps_past < steps_landing,
+        "{steps_past} steps past the ticks, {steps_landing} landing on them"
+    );
+}
+
 #[test]
 fn an_inconsistent_checkpoint_is_refused() {
     let sim = Simulation::new(sph_core::presets::dam_break(100)).unwrap();

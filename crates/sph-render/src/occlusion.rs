@@ -124,12 +124,14 @@ impl Occlusion {
     }
 
     /// Marks the tiles inside the projected central disc: the sphere's surface in front of that
-    /// disc is no deeper than its centre.
+    /// disc is no deeper than its centre. Row by row, the tiles wholly inside are a span
+    /// `|x − cx| + 1 ≤ w` around the centre, `w` the disc's half-width at the row's edge
+    /// farther from the centre.
     fn cover(&mut self, f: &Footprint) {
         if f.inner <= TILE {
             return;
         }
-        let (xs, ys) = self.tile_range(f.centre - f.inner, f.centre + f.inner);
+        let (_, ys) = self.tile_range(f.centre - f.inner, f.centre + f.inner);
         let r2 = f.inner * f.inner;
         for ty in ys {
             let (y0, y1) = (
@@ -137,17 +139,21 @@ impl Occlusion {
                 (ty + 1) as f32 * TILE - f.centre.y,
             );
             let dy = y0.abs().max(y1.abs());
-            for tx in xs.clone() {
-                let (x0, x1) = (
-                    tx as f32 * TILE - f.centre.x,
-                    (tx + 1) as f32 * TILE - f.centre.x,
-                );
-                let dx = x0.abs().max(x1.abs());
-                if dx * dx + dy * dy <= r2 {
-                    let d = &mut self.depth[ty * self.tiles_x + tx];
-                    *d = d.min(f.depth);
-                }
+            if dy * dy > r2 {
+                continue;
             }
+            let w = (r2 - dy * dy).sqrt();
+            let first = ((f.centre.x - w) / TILE).ceil().max(0.0);
+            let last = ((f.centre.x + w) / TILE - 1.0).floor();
+            if last < first {
+                continue;
+            }
+            let (first, last) = (first as usize, (last as usize).min(self.tiles_x - 1));
+            if first > last {
+                continue;
+            }
+            let row = &mut self.depth[ty * self.tiles_x..][first..=last];
+            row.iter_mut().for_each(|d| *d = d.min(f.depth));
         }
     }
 }

@@ -6,9 +6,9 @@ use crate::error::{Result, invalid};
 use crate::gpu::Gpu;
 use crate::image::Image;
 use crate::occlusion::Occlusion;
-use crate::pipelines::mesh::{GpuMesh, MeshDraw, MeshPipeline, MeshStyle};
+use crate::pipelines::mesh::{GpuMesh, MeshDraw, MeshPipeline, MeshStyle, Part};
 use crate::pipelines::splat::SplatPipeline;
-use crate::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, globals, globals_layout};
+use crate::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, FLUID_STENCIL, globals, globals_layout};
 use crate::readback::Readback;
 use crate::trimesh::TriangleMesh;
 use glam::{Mat4, Vec3};
@@ -89,7 +89,6 @@ pub struct Renderer {
     height: u32,
     format: wgpu::TextureFormat,
     colour: wgpu::Texture,
-    colour_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
     readback: Readback,
     globals: wgpu::Buffer,
@@ -99,6 +98,11 @@ pub struct Renderer {
     uploaded: Vec<GpuMesh>,
     surface: GpuMesh,
     occlusion: Occlusion,
+    background: Option<Background>,
+    /// What the previous frame's background showed: a background seen twice is cached.
+    last_background: Option<BackgroundKey>,
+    /// How the last frame was drawn.
+    last_plan: Plan,
     /// Direction toward the light in world space (any finite non-zero length; it is
     /// normalised), a light at infinity.
     pub light: Vec3,
@@ -109,6 +113,63 @@ pub struct Renderer {
     /// Draw only inside this rectangle (x, y, width, height in pixels from the top left; the
     /// rest keeps the background): a window skips what its panel covers. None draws it all.
     pub scissor: Option<[u32; 4]>,
+    /// Keep the frame's still part (the background colour, the colliders and the glass, seen
+    /// from the same camera in the same light) as an image once two frames in a row show it,
+    /// and draw each later frame as a copy of it with only the fluid drawn over it (and the
+    /// glass again where the fluid is). The image is the same; on by default. A software
+    /// adapter draws the pour into the glass at 1280×720 in about half the time.
+    pub cache_background: bool,
+}
+
+/// What the cached background shows: a frame may draw over the cache while all of it is the same.
+#[derive(Clone, Debug, PartialEq)]
+struct BackgroundKey {
+    camera: Camera,
+    light: Vec3,
+    colour: [u8; 3],
+    scissor: Option<[u32; 4]>,
+    format: wgpu::TextureFormat,
+    objects: Vec<(MeshId, Mat4, [u8; 4], MeshStyle)>,
+}
+
+impl BackgroundKey {
+    fn of(
+        frame: &Frame<'_>,
+        light: Vec3,
+        scissor: Option<[u32; 4]>,
+        target: &wgpu::Texture,
+    ) -> Self {
+        Self {
+            camera: frame.camera,
+            light,
+            colour: frame.background,
+            scissor,
+            format: target.format(),
+            objects: frame
+                .objects
+                .iter()
+                .map(|o| (o.mesh, o.pose, o.colour, o.style))
+                .collect(),
+        }
+    }
+}
+
+/// The cached background: its image in the target's format, and what it shows.
+struct Background {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    shows: Option<BackgroundKey>,
+}
+
+/// How a frame is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Plan {
+    /// All of it, in one pass.
+    Whole,
+    /// The background into the cache first, then as `OverCache`.
+    Recache,
+    /// A copy of the cached background with the fluid drawn over it.
+    OverCache,
 }
 
 impl Renderer {
@@ -147,7 +208,12 @@ impl Renderer {
             height,
             depth_or_array_layers: 1,
         };
-        let colour = target(device, extent, format, wgpu::TextureUsages::COPY_SRC);
+        let colour = target(
+            device,
+            extent,
+            format,
+            wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+        );
         let depth = target(device, extent, DEPTH_FORMAT, wgpu::TextureUsages::empty());
         let layout = globals_layout(device);
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
@@ -171,7 +237,6 @@ impl Renderer {
             format,
             surface: GpuMesh::new(device),
             uploaded: Vec::new(),
-            colour_view: colour.create_view(&Default::default()),
             depth_view: depth.create_view(&Default::default()),
             colour,
             readback,
@@ -182,6 +247,10 @@ impl Renderer {
             occlusion: Occlusion::new(width, height),
             cull_hidden: gpu.is_software(),
             scissor: None,
+            cache_background: true,
+            background: None,
+            last_background: None,
+            last_plan: Plan::Whole,
             gpu,
             light: Vec3::new(0.4, 1.0, 0.6),
         })
@@ -227,10 +296,32 @@ impl Renderer {
         Ok(image)
     }
 
-    /// Draws `frame` into `target` (a window's swapchain image: this renderer's size and
-    /// [`Renderer::format`]) instead of the renderer's own image; fails, drawing nothing, as
-    /// [`Renderer::render`].
-    pub fn draw_to(&mut self, frame: &Frame<'_>, target: &wgpu::TextureView) -> Result<()> {
+    /// Draws `frame` into `target` (a window's swapchain image) instead of the renderer's own
+    /// image. The target has this renderer's size and is a render attachment in
+    /// [`Renderer::format`], or in its non-sRGB twin with that format among its view formats;
+    /// with `COPY_DST` usage it can take the cached background (see
+    /// [`Renderer::cache_background`]). Fails, drawing nothing, on a target that is none of
+    /// these, and as [`Renderer::render`].
+    pub fn draw_to(&mut self, frame: &Frame<'_>, target: &wgpu::Texture) -> Result<()> {
+        let size = (target.width(), target.height());
+        let compatible = target.format().remove_srgb_suffix() == self.format.remove_srgb_suffix();
+        if size != (self.width, self.height)
+            || !compatible
+            || !target
+                .usage()
+                .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+        {
+            return Err(invalid(format!(
+                "renderer: target {}x{} {:?} ({:?}): it must be a {}x{} render attachment in {:?}",
+                size.0,
+                size.1,
+                target.format(),
+                target.usage(),
+                self.width,
+                self.height,
+                self.format
+            )));
+        }
         let encoder = self.encode(frame, Some(target))?;
         self.gpu.queue.submit([encoder.finish()]);
         Ok(())
@@ -241,12 +332,75 @@ impl Renderer {
         self.format
     }
 
-    /// Validates `frame`, uploads what it shows and records its pass.
+    /// Whether the last frame was drawn over the cached background (see
+    /// [`Renderer::cache_background`]) rather than whole.
+    pub fn drew_over_cache(&self) -> bool {
+        self.last_plan != Plan::Whole
+    }
+
+    /// Validates `frame`, uploads what it shows and records its passes.
     fn encode(
         &mut self,
         frame: &Frame<'_>,
-        target: Option<&wgpu::TextureView>,
+        target: Option<&wgpu::Texture>,
     ) -> Result<wgpu::CommandEncoder> {
+        self.validate(frame)?;
+        let view = frame.camera.view();
+        let proj = frame
+            .camera
+            .projection(self.width as f32 / self.height as f32);
+        let radius = self.upload_splats(frame.splats.as_ref(), view, proj, frame.camera.near)?;
+        if let Some(surface) = frame.surface {
+            self.surface
+                .upload(&self.gpu.device, &self.gpu.queue, surface)?;
+        }
+        let g = globals(view, proj, self.light, radius, frame.camera.near);
+        self.gpu
+            .queue
+            .write_buffer(&self.globals, 0, bytemuck::cast_slice(&g));
+        let target = target.unwrap_or(&self.colour).clone();
+        let plan = self.plan(frame, &target);
+        self.last_plan = plan;
+        let target_view = target.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.format),
+            ..Default::default()
+        });
+        let draws = mesh_draws(&self.uploaded, &self.surface, frame);
+        self.meshes
+            .prepare(&self.gpu.device, &self.gpu.queue, &draws);
+        let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
+        let clear = frame.background;
+        match (plan, &self.background) {
+            (Plan::Recache | Plan::OverCache, Some(cache)) => {
+                if plan == Plan::Recache {
+                    let mut pass = self.begin_pass(&mut encoder, &cache.view, Some(clear));
+                    self.meshes.draw_solid(&mut pass, &draws, Part::Background);
+                    self.meshes.draw_glass(&mut pass, &draws);
+                }
+                let extent = target.size();
+                encoder.copy_texture_to_texture(
+                    cache.texture.as_image_copy(),
+                    target.as_image_copy(),
+                    extent,
+                );
+                let mut pass = self.begin_pass(&mut encoder, &target_view, None);
+                pass.set_stencil_reference(FLUID_STENCIL);
+                self.meshes.draw_depth(&mut pass, &draws);
+                self.meshes.draw_solid(&mut pass, &draws, Part::Fluid);
+                self.splats.draw(&mut pass);
+                self.meshes.draw_glass(&mut pass, &draws);
+            }
+            _ => {
+                let mut pass = self.begin_pass(&mut encoder, &target_view, Some(clear));
+                self.meshes.draw_solid(&mut pass, &draws, Part::All);
+                self.splats.draw(&mut pass);
+                self.meshes.draw_glass(&mut pass, &draws);
+            }
+        }
+        Ok(encoder)
+    }
+
+    fn validate(&self, frame: &Frame<'_>) -> Result<()> {
         frame.camera.validate()?;
         if let Some([x, y, w, h]) = self.scissor {
             let inside = u64::from(x) + u64::from(w) <= u64::from(self.width)
@@ -270,30 +424,66 @@ impl Renderer {
                 o.mesh
             )));
         }
-        let view = frame.camera.view();
-        let proj = frame
-            .camera
-            .projection(self.width as f32 / self.height as f32);
-        let radius = self.upload_splats(frame.splats.as_ref(), view, proj, frame.camera.near)?;
-        if let Some(surface) = frame.surface {
-            self.surface
-                .upload(&self.gpu.device, &self.gpu.queue, surface)?;
+        Ok(())
+    }
+
+    /// Decides how this frame is drawn, and makes the cache's image where it is to be filled.
+    fn plan(&mut self, frame: &Frame<'_>, target: &wgpu::Texture) -> Plan {
+        let key = BackgroundKey::of(frame, self.light, self.scissor, target);
+        let seen_before = self.last_background.as_ref() == Some(&key);
+        self.last_background = Some(key.clone());
+        if !self.cache_background || !target.usage().contains(wgpu::TextureUsages::COPY_DST) {
+            return Plan::Whole;
         }
-        let g = globals(view, proj, self.light, radius, frame.camera.near);
-        self.gpu
-            .queue
-            .write_buffer(&self.globals, 0, bytemuck::cast_slice(&g));
-        let draws = mesh_draws(&self.uploaded, &self.surface, frame);
-        self.meshes
-            .prepare(&self.gpu.device, &self.gpu.queue, &draws);
-        let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
-        self.encode_pass(
-            &mut encoder,
-            frame,
-            &draws,
-            target.unwrap_or(&self.colour_view),
-        );
-        Ok(encoder)
+        if let Some(cache) = &self.background
+            && cache.shows.as_ref() == Some(&key)
+        {
+            return Plan::OverCache;
+        }
+        if !seen_before {
+            return Plan::Whole;
+        }
+        if self
+            .background
+            .as_ref()
+            .is_none_or(|c| c.texture.format() != target.format())
+        {
+            self.background = Some(self.new_background(target.format()));
+        }
+        if let Some(cache) = &mut self.background {
+            cache.shows = Some(key);
+        }
+        Plan::Recache
+    }
+
+    fn new_background(&self, format: wgpu::TextureFormat) -> Background {
+        let view_formats: Vec<wgpu::TextureFormat> = (format != self.format)
+            .then_some(self.format)
+            .into_iter()
+            .collect();
+        let texture = self.gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("background"),
+            size: wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &view_formats,
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.format),
+            ..Default::default()
+        });
+        Background {
+            texture,
+            view,
+            shows: None,
+        }
     }
 
     /// Sorts the splats front to back (so the early depth test rejects hidden ones) and uploads
@@ -358,19 +548,23 @@ impl Renderer {
         Ok(s.radius)
     }
 
-    fn encode_pass(
+    /// Begins a pass into `target` that clears it to `clear` (sRGB) or keeps it (None), with a
+    /// cleared depth and stencil, the scissor and the globals set.
+    fn begin_pass<'e>(
         &self,
-        encoder: &mut wgpu::CommandEncoder,
-        frame: &Frame<'_>,
-        draws: &[MeshDraw<'_>],
+        encoder: &'e mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
-    ) {
-        let [r, g, b, _] = linear([
-            frame.background[0],
-            frame.background[1],
-            frame.background[2],
-            255,
-        ]);
+        clear: Option<[u8; 3]>,
+    ) -> wgpu::RenderPass<'e> {
+        let load = clear.map_or(wgpu::LoadOp::Load, |[r, g, b]| {
+            let [r, g, b, _] = linear([r, g, b, 255]);
+            wgpu::LoadOp::Clear(wgpu::Color {
+                r: f64::from(r),
+                g: f64::from(g),
+                b: f64::from(b),
+                a: 1.0,
+            })
+        });
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -378,12 +572,7 @@ impl Renderer {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: f64::from(r),
-                        g: f64::from(g),
-                        b: f64::from(b),
-                        a: 1.0,
-                    }),
+                    load,
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -393,7 +582,10 @@ impl Renderer {
                     load: wgpu::LoadOp::Clear(1.0),
                     store: wgpu::StoreOp::Discard,
                 }),
-                stencil_ops: None,
+                stencil_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0),
+                    store: wgpu::StoreOp::Discard,
+                }),
             }),
             timestamp_writes: None,
             occlusion_query_set: None,
@@ -403,9 +595,7 @@ impl Renderer {
             pass.set_scissor_rect(x, y, w, h);
         }
         pass.set_bind_group(0, &self.globals_group, &[]);
-        self.meshes.draw_solid(&mut pass, draws);
-        self.splats.draw(&mut pass);
-        self.meshes.draw_glass(&mut pass, draws);
+        pass
     }
 }
 
@@ -422,6 +612,7 @@ fn mesh_draws<'m>(
             model: o.pose,
             colour: linear(o.colour),
             style: o.style,
+            fluid: false,
         })
         .collect();
     if frame.surface.is_some() {
@@ -431,6 +622,7 @@ fn mesh_draws<'m>(
             model: Mat4::IDENTITY,
             colour: linear([r, g, b, 255]),
             style: MeshStyle::Opaque,
+            fluid: true,
         });
     }
     draws

@@ -216,6 +216,73 @@ fn leaving_out_hidden_splats_changes_no_pixel() {
     }
 }
 
+/// The cached background must be invisible too: splats in and behind a glass and behind a ball
+/// in a tank, then the ball moved, then a scissor, then a surface in the glass, each drawn three
+/// times (whole, filling the cache, over it) by a renderer that caches and compared with one
+/// that never does.
+#[test]
+fn drawing_over_the_cached_background_changes_no_pixel() {
+    let mut cached = renderer();
+    let mut whole = renderer();
+    whole.cache_background = false;
+    let (vertices, indices) = glass_mesh(0.05, 0.12, 0.004, 24);
+    let mut colliders = tank_scene();
+    colliders.push(Collider::new(
+        Shape::TriMesh { vertices, indices },
+        Vec3::new(0.15, 0.0, 0.1),
+        Side::Obstacle,
+    ));
+    let meshes = [&mut cached, &mut whole].map(|r| ColliderMeshes::new(r, &colliders).unwrap());
+    let water: Vec<Vec3> = block(Vec3::new(0.11, 0.005, 0.06), [8, 10, 8], D)
+        .into_iter()
+        .chain(block(Vec3::new(0.32, 0.02, 0.16), [4, 4, 4], D))
+        .collect();
+    let surface = reconstruct(&water, &SurfaceSettings::new(D)).unwrap();
+    let mut poses: Vec<_> = colliders.iter().map(Collider::pose).collect();
+    let mut cases = Vec::new();
+    for (name, ball_x, scissor, with_surface) in [
+        ("splats", 0.3, None, false),
+        ("ball moved", 0.25, None, false),
+        ("scissor", 0.25, Some([60, 10, 200, 150]), false),
+        ("surface", 0.25, None, true),
+    ] {
+        poses[1].translation.x = ball_x;
+        cases.push((name, poses.clone(), scissor, with_surface));
+    }
+    for (name, poses, scissor, with_surface) in cases {
+        let mut images = Vec::new();
+        for (r, meshes) in [&mut cached, &mut whole].into_iter().zip(&meshes) {
+            let mut frame = Frame::new(tank_camera());
+            if with_surface {
+                frame.surface = Some(&surface);
+            } else {
+                frame.splats = Some(Splats {
+                    positions: &water,
+                    radius: 0.5 * D,
+                    colouring: Colouring::Uniform(WATER),
+                });
+            }
+            frame.objects = meshes.objects(&poses).unwrap();
+            r.scissor = scissor;
+            let drawn: Vec<(Image, bool)> = (0..3)
+                .map(|_| (r.render(&frame).unwrap(), r.drew_over_cache()))
+                .collect();
+            images.push(drawn);
+        }
+        let [over, reference] = [&images[0], &images[1]];
+        let plans: Vec<bool> = over.iter().map(|(_, c)| *c).collect();
+        assert_eq!(plans, [false, true, true], "{name}: when the cache is used");
+        assert!(reference.iter().all(|(_, c)| !c), "{name}: cache off");
+        for (k, ((a, _), (b, _))) in over.iter().zip(reference).enumerate() {
+            let differing = a.rgba.iter().zip(&b.rgba).filter(|(x, y)| x != y).count();
+            assert_eq!(
+                differing, 0,
+                "{name}, frame {k}: the cache changed {differing} bytes"
+            );
+        }
+    }
+}
+
 /// Rows of a 97-pixel image (388 bytes) are padded to 512 in the readback buffer: a sphere at
 /// the centre must come back centred and round, not sheared.
 #[test]

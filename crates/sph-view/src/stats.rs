@@ -28,6 +28,9 @@ pub(crate) struct FrameLine {
     pub interaction_radius: Option<f32>,
     pub grabbed: Option<usize>,
     pub error: Option<String>,
+    /// When the window last took a pointer button press, s since the Unix epoch: the input
+    /// latency counts the frames from there.
+    pub pressed_unix_s: Option<f64>,
 }
 
 pub(crate) struct Stats {

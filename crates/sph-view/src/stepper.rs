@@ -307,7 +307,7 @@ impl<'a> Stepper<'a> {
         let interruptible = self.script_times.is_empty();
         let (commands, arrived) = (&self.commands, &mut self.arrived);
         let mut substeps = 0;
-        let result = self.sim.advance_to_while(target, || {
+        let result = self.sim.advance_past_while(target, || {
             substeps += 1;
             if quit.load(Ordering::Relaxed) {
                 return false;

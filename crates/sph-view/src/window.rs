@@ -29,8 +29,15 @@ use winit::window::{Window, WindowId};
 /// The most frames a second the window draws.
 pub(crate) const DISPLAY_FPS: f32 = 60.0;
 /// The frames a second it draws while the simulation falls behind wall time: a little above
-/// the 20 that read as motion, the rest of the machine left to the simulation.
-pub(crate) const LAGGING_FPS: f32 = 24.0;
+/// the 20 that read as motion, the rest of the machine left to the simulation (on 2 cores
+/// under lavapipe, 24 left the pour at 0.74 of real time, 21 at 0.81).
+pub(crate) const LAGGING_FPS: f32 = 21.0;
+
+/// How often the window looks for the snapshot a person waits to see.
+const AWAIT_POLL: std::time::Duration = std::time::Duration::from_millis(2);
+/// The longest the window holds its next frame for that snapshot (a tick's substep is a few
+/// milliseconds; a frame drawn without it would only delay it).
+const AWAIT_MAX: std::time::Duration = std::time::Duration::from_millis(60);
 
 /// How often the panel is redrawn when nobody uses it: its figures change, its layout does not.
 const PANEL_REFRESH: std::time::Duration = std::time::Duration::from_millis(250);
@@ -135,8 +142,17 @@ struct Live {
     shots: u32,
     recorded: u64,
     cache: PanelCache,
-    /// When the last frame began.
-    frame_started: Instant,
+    /// When the last frame was due: frames keep to a cadence, so that one woken late does not
+    /// lower the rate.
+    frame_due: Instant,
+    /// The time between frames the window last aimed at.
+    period: std::time::Duration,
+    /// The snapshot that was the latest when a person's pull, grab, key or edit was sent, and
+    /// when: the next one is drawn at once, whatever the cadence, and no frame is drawn without
+    /// it for up to [`AWAIT_MAX`].
+    awaiting: Option<(Arc<Snapshot>, Instant)>,
+    /// When the window last took a pointer button press (s since the Unix epoch).
+    pressed_unix_s: Option<f64>,
     /// When the window first saw the simulation paused (a script's clock while it is).
     paused_since: Option<Instant>,
     /// The drawing's own rayon pool: in the simulation's, its sorts would queue behind steps.
@@ -253,7 +269,10 @@ impl<'o> App<'o> {
         Ok(Live {
             readback: Readback::new(&gpu, config.width, config.height, config.format)?,
             cache: PanelCache::new(gpu.device(), &config),
-            frame_started: Instant::now(),
+            frame_due: Instant::now(),
+            period: std::time::Duration::from_secs_f32(1.0 / DISPLAY_FPS),
+            awaiting: None,
+            pressed_unix_s: None,
             paused_since: None,
             window,
             surface,
@@ -288,10 +307,27 @@ impl<'o> App<'o> {
         })
     }
 
-    fn send(&self, command: Command) {
-        if let Content::Simulation { commands, .. } = &self.content {
-            let _ = commands.send(command);
+    fn send(&mut self, command: Command) {
+        let Content::Simulation {
+            commands, shared, ..
+        } = &self.content
+        else {
+            return;
+        };
+        let seen_at_once = matches!(
+            command,
+            Command::Pull { .. }
+                | Command::Grab { .. }
+                | Command::TogglePause
+                | Command::StepOnce
+                | Command::Reset
+                | Command::Edit(_)
+                | Command::Colour(_)
+        );
+        if seen_at_once && let Some(live) = &mut self.live {
+            live.awaiting = Some((shared.latest(), Instant::now()));
         }
+        let _ = commands.send(command);
     }
 
     /// The pointer, keys and wheel as a script or a person gives them.
@@ -304,7 +340,10 @@ impl<'o> App<'o> {
                 button,
                 shift,
                 ctrl,
-            } => live.controls.press(button, shift, ctrl, &live.orbit, size),
+            } => {
+                live.pressed_unix_s = Some(unix_now());
+                live.controls.press(button, shift, ctrl, &live.orbit, size)
+            }
             Action::Release { button } => live.controls.release(button),
             Action::Wheel { lines } => live.controls.wheel(lines, &mut live.orbit),
             Action::Key { ref key } => {
@@ -404,7 +443,19 @@ impl<'o> App<'o> {
         let Some(live) = &mut self.live else {
             return Ok(());
         };
-        live.frame_started = started;
+        let due = live.frame_due + live.period;
+        live.frame_due = if started >= due && started - due < live.period {
+            due
+        } else {
+            started
+        };
+        if live
+            .awaiting
+            .as_ref()
+            .is_some_and(|(a, _)| snapshot.as_ref().is_some_and(|s| !Arc::ptr_eq(a, s)))
+        {
+            live.awaiting = None;
+        }
         let options = self.options;
         let pool = live.pool.clone();
         let requests = pool
@@ -429,9 +480,7 @@ impl<'o> App<'o> {
             let line = FrameLine {
                 frame: self.frames,
                 wall_s: self.opened.elapsed().as_secs_f64(),
-                unix_s: std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .map_or(0.0, |d| d.as_secs_f64()),
+                unix_s: unix_now(),
                 draw_ms: live.figures.draw_ms,
                 sim_time: s.time,
                 steps,
@@ -443,6 +492,7 @@ impl<'o> App<'o> {
                 interaction_radius: s.interaction.map(|i| i.radius),
                 grabbed: s.grabbed,
                 error: live.panel.input_error.clone().or_else(|| s.error.clone()),
+                pressed_unix_s: live.pressed_unix_s,
             };
             stats.frame(&line, &live.panel.widgets)?;
         }
@@ -543,11 +593,7 @@ impl Live {
             self.panel.width.min(width)
         };
         self.renderer.scissor = (beside > 0).then_some([beside, 0, width - beside, height]);
-        let view = texture.texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(self.view_format),
-            ..Default::default()
-        });
-        self.draw_scene(snapshot, resolution, &view)?;
+        self.draw_scene(snapshot, resolution, &texture.texture)?;
         let mut encoder = device.create_command_encoder(&Default::default());
         let mut extra = Vec::new();
         if let Some(output) = &panel {
@@ -704,7 +750,7 @@ impl Live {
         &mut self,
         snapshot: Option<&Snapshot>,
         resolution: Option<Resolution>,
-        target: &wgpu::TextureView,
+        target: &wgpu::Texture,
     ) -> Result<()> {
         let mut frame = Frame::new(self.orbit.camera());
         let (Some(s), Some(resolution)) = (snapshot, resolution) else {
@@ -914,9 +960,10 @@ impl ApplicationHandler for App<'_> {
     }
 
     /// Draws at the display's rate, or at [`LAGGING_FPS`] while the simulation falls behind
-    /// wall time, so that drawing leaves it the cores it needs.
+    /// wall time, so that drawing leaves it the cores it needs; and at once when the snapshot a
+    /// person waits for (after a pull, a grab, a key or an edit) has come.
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(live) = &self.live else { return };
+        let Some(live) = &mut self.live else { return };
         let lagging = match &self.content {
             Content::Simulation { shared, .. } => {
                 let s = shared.latest();
@@ -925,8 +972,21 @@ impl ApplicationHandler for App<'_> {
             Content::Failure(_) => false,
         };
         let fps = if lagging { LAGGING_FPS } else { DISPLAY_FPS };
-        let next = live.frame_started + std::time::Duration::from_secs_f32(1.0 / fps);
-        if next <= Instant::now() {
+        live.period = std::time::Duration::from_secs_f32(1.0 / fps);
+        let now = Instant::now();
+        let mut next = live.frame_due + live.period;
+        if let (Some((before, sent)), Content::Simulation { shared, .. }) =
+            (&live.awaiting, &self.content)
+        {
+            if !Arc::ptr_eq(before, &shared.latest()) {
+                next = now;
+            } else if sent.elapsed() < AWAIT_MAX {
+                next = now + AWAIT_POLL;
+            } else {
+                live.awaiting = None;
+            }
+        }
+        if next <= now {
             live.window.request_redraw();
         } else {
             event_loop.set_control_flow(winit::event_loop::ControlFlow::WaitUntil(next));
@@ -940,6 +1000,13 @@ impl ApplicationHandler for App<'_> {
             live.window.request_redraw();
         }
     }
+}
+
+/// Seconds since the Unix epoch, to line the stats up with events outside the window.
+fn unix_now() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 fn button_of(button: MouseButton) -> Option<Button> {

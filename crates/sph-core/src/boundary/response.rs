@@ -58,7 +58,9 @@ impl GlassClearance {
     #[inline]
     fn clears(&self, local: Vec3, radius: f32) -> bool {
         let reach = radius * (1.0 + INTERIOR_SLACK);
-        let r = local.x.hypot(local.z);
+        // Not `hypot`: libm's guards against overflow cost more than the rest of the test, and
+        // a glass's local coordinates are far from overflowing when squared.
+        let r = (local.x * local.x + local.z * local.z).sqrt();
         (r < self.inner - reach && local.y > self.floor + reach)
             || r > self.outer + reach
             || local.y > self.height + reach

@@ -57,8 +57,38 @@ impl Simulation {
     pub fn advance_to_while(
         &mut self,
         target: f64,
-        mut keep_going: impl FnMut() -> bool,
+        keep_going: impl FnMut() -> bool,
     ) -> Result<&super::Diagnostics> {
+        if self.substeps_until(target, Clock::Until(target), keep_going)? {
+            self.time = self.time.max(target);
+            self.diagnostics.time = self.time;
+        }
+        Ok(&self.diagnostics)
+    }
+
+    /// Advances in whole adaptive substeps until simulated time reaches at least `target` (s),
+    /// asking `keep_going` before each as [`Simulation::advance_to_while`] does. The last
+    /// substep is not shortened to land on `target`, so a caller that only keeps pace with a
+    /// clock (an interactive viewer's ticks of 1/60 s) takes no more substeps than the stability
+    /// limits ask: ticks of 1/60 s with `max_dt` = 4 ms took five substeps each, landing on
+    /// each tick, where four and a bit carry the same time.
+    pub fn advance_past_while(
+        &mut self,
+        target: f64,
+        keep_going: impl FnMut() -> bool,
+    ) -> Result<&super::Diagnostics> {
+        self.substeps_until(target, Clock::Until(f64::INFINITY), keep_going)?;
+        Ok(&self.diagnostics)
+    }
+
+    /// Substeps timed by `clock` while `target` lies ahead and `keep_going` agrees; returns
+    /// whether it reached `target` (false: `keep_going` stopped it).
+    fn substeps_until(
+        &mut self,
+        target: f64,
+        clock: Clock,
+        mut keep_going: impl FnMut() -> bool,
+    ) -> Result<bool> {
         if !(target.is_finite() && target >= self.time) {
             return Err(SphError::argument(
                 "target",
@@ -74,7 +104,7 @@ impl Simulation {
         while target - self.time > SNAP * target.abs().max(1.0) {
             self.diagnostics.substeps = substeps;
             if !keep_going() {
-                return Ok(&self.diagnostics);
+                return Ok(false);
             }
             if substeps >= max_substeps {
                 return Err(SphError::TooManySubsteps {
@@ -83,13 +113,11 @@ impl Simulation {
                     target,
                 });
             }
-            self.solve_step(Clock::Until(target))?;
+            self.solve_step(clock)?;
             substeps += 1;
         }
-        self.time = self.time.max(target);
-        self.diagnostics.time = self.time;
         self.diagnostics.substeps = substeps;
-        Ok(&self.diagnostics)
+        Ok(true)
     }
 
     /// One step of the scene's solver, run on a thread of rayon's pool: a step is some thirty

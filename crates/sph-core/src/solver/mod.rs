@@ -48,7 +48,8 @@ pub(crate) fn step(
 pub(crate) enum Clock {
     /// The caller's step (s), checked against the stability limits.
     Fixed(f32),
-    /// The longest stable step toward the target time (s), ending exactly on it.
+    /// The longest stable step toward the target time (s), ending exactly on it when it is
+    /// that close (never, for an infinite target).
     Until(f64),
 }
 

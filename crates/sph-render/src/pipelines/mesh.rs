@@ -1,6 +1,8 @@
 //! Lit triangle meshes in four looks: opaque, the inside of a container, glass, and water.
 
-use super::{DEPTH_FORMAT, GrowableBuffer, shader, uniform_layout};
+use super::{
+    GrowableBuffer, STENCIL_MARK, STENCIL_WHERE_MARKED, depth_stencil, shader, uniform_layout,
+};
 use crate::error::{Result, invalid};
 use crate::trimesh::TriangleMesh;
 use glam::Mat4;
@@ -75,21 +77,57 @@ pub(crate) struct MeshDraw<'a> {
     /// Linear RGB and opacity.
     pub(crate) colour: [f32; 4],
     pub(crate) style: MeshStyle,
+    /// The reconstructed fluid surface: drawn every frame, never part of the cached background.
+    pub(crate) fluid: bool,
+}
+
+/// Which of a frame's solid meshes a call draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Part {
+    /// Every one.
+    All,
+    /// The colliders (what the cached background shows).
+    Background,
+    /// The fluid surface only.
+    Fluid,
+}
+
+impl Part {
+    fn takes(self, draw: &MeshDraw<'_>) -> bool {
+        match self {
+            Part::All => true,
+            Part::Background => !draw.fluid,
+            Part::Fluid => draw.fluid,
+        }
+    }
 }
 
 pub(crate) struct MeshPipeline {
     opaque: wgpu::RenderPipeline,
     container: wgpu::RenderPipeline,
+    opaque_depth: wgpu::RenderPipeline,
+    container_depth: wgpu::RenderPipeline,
     glass_back: wgpu::RenderPipeline,
     glass_front: wgpu::RenderPipeline,
     object_layout: wgpu::BindGroupLayout,
     slots: Vec<ObjectSlot>,
 }
 
+/// What a pipeline writes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Look {
+    /// Shaded colour and depth, marking the stencil with the pass's reference.
+    Solid,
+    /// Depth only: the cached background's depth laid down again under its copied colour.
+    DepthOnly,
+    /// Blended over what is drawn, where the stencil equals the pass's reference.
+    Glass,
+}
+
 struct Variant {
     label: &'static str,
     cull: Option<wgpu::Face>,
-    blend: bool,
+    look: Look,
 }
 
 impl MeshPipeline {
@@ -110,22 +148,32 @@ impl MeshPipeline {
             opaque: build(Variant {
                 label: "mesh opaque",
                 cull: None,
-                blend: false,
+                look: Look::Solid,
             }),
             container: build(Variant {
                 label: "mesh container",
                 cull: Some(wgpu::Face::Front),
-                blend: false,
+                look: Look::Solid,
+            }),
+            opaque_depth: build(Variant {
+                label: "mesh opaque depth",
+                cull: None,
+                look: Look::DepthOnly,
+            }),
+            container_depth: build(Variant {
+                label: "mesh container depth",
+                cull: Some(wgpu::Face::Front),
+                look: Look::DepthOnly,
             }),
             glass_back: build(Variant {
                 label: "mesh glass back",
                 cull: Some(wgpu::Face::Front),
-                blend: true,
+                look: Look::Glass,
             }),
             glass_front: build(Variant {
                 label: "mesh glass front",
                 cull: Some(wgpu::Face::Back),
-                blend: true,
+                look: Look::Glass,
             }),
             object_layout,
             slots: Vec::new(),
@@ -169,15 +217,38 @@ impl MeshPipeline {
         ObjectSlot { buffer, bind_group }
     }
 
-    /// Draws the opaque and container meshes (before the splats).
-    pub(crate) fn draw_solid(&self, pass: &mut wgpu::RenderPass<'_>, draws: &[MeshDraw<'_>]) {
+    /// Draws `part` of the opaque and container meshes (before the splats).
+    pub(crate) fn draw_solid(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        draws: &[MeshDraw<'_>],
+        part: Part,
+    ) {
+        self.draw_solids(pass, draws, part, [&self.opaque, &self.container]);
+    }
+
+    /// Lays down the depth of the background's opaque and container meshes, colour untouched.
+    pub(crate) fn draw_depth(&self, pass: &mut wgpu::RenderPass<'_>, draws: &[MeshDraw<'_>]) {
+        let pipelines = [&self.opaque_depth, &self.container_depth];
+        self.draw_solids(pass, draws, Part::Background, pipelines);
+    }
+
+    fn draw_solids(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        draws: &[MeshDraw<'_>],
+        part: Part,
+        [opaque, container]: [&wgpu::RenderPipeline; 2],
+    ) {
         for (i, draw) in draws.iter().enumerate() {
             let pipeline = match draw.style {
-                MeshStyle::Opaque => &self.opaque,
-                MeshStyle::Container => &self.container,
+                MeshStyle::Opaque => opaque,
+                MeshStyle::Container => container,
                 MeshStyle::Glass => continue,
             };
-            self.draw_one(pass, pipeline, i, draw);
+            if part.takes(draw) {
+                self.draw_one(pass, pipeline, i, draw);
+            }
         }
     }
 
@@ -221,7 +292,23 @@ fn build_pipeline(
     format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
     let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-    let blend = v.blend.then_some(wgpu::BlendState::ALPHA_BLENDING);
+    let (blend, write_depth, stencil, fragment, colours) = match v.look {
+        Look::Solid => (None, true, STENCIL_MARK, "fs_main", wgpu::ColorWrites::ALL),
+        Look::DepthOnly => (
+            None,
+            true,
+            wgpu::StencilFaceState::IGNORE,
+            "fs_depth",
+            wgpu::ColorWrites::empty(),
+        ),
+        Look::Glass => (
+            Some(wgpu::BlendState::ALPHA_BLENDING),
+            false,
+            STENCIL_WHERE_MARKED,
+            "fs_main",
+            wgpu::ColorWrites::ALL,
+        ),
+    };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(v.label),
         layout: Some(layout),
@@ -239,22 +326,16 @@ fn build_pipeline(
             cull_mode: v.cull,
             ..Default::default()
         },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(!v.blend),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
+        depth_stencil: Some(depth_stencil(write_depth, stencil)),
         multisample: Default::default(),
         fragment: Some(wgpu::FragmentState {
             module,
-            entry_point: Some("fs_main"),
+            entry_point: Some(fragment),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format,
                 blend,
-                write_mask: wgpu::ColorWrites::ALL,
+                write_mask: colours,
             })],
         }),
         multiview_mask: None,

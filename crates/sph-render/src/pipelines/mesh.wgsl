@@ -11,7 +11,8 @@ struct Object {
 @group(1) @binding(0) var<uniform> object: Object;
 
 struct Fragment {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the depth-only pass must land on exactly the depth the shaded pass wrote.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) view_pos: vec3<f32>,
     @location(1) normal: vec3<f32>,
 };
@@ -42,4 +43,10 @@ fn fs_main(in: Fragment, @builtin(front_facing) front: bool) -> @location(0) vec
         alpha = mix(alpha, 0.9, pow(1.0 - facing, 3.0));
     }
     return vec4<f32>(lit, alpha);
+}
+
+// The depth-only pipelines write no colour (their write mask is empty).
+@fragment
+fn fs_depth() -> @location(0) vec4<f32> {
+    return vec4<f32>(0.0);
 }

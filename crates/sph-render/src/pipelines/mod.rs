@@ -6,9 +6,45 @@ pub(crate) mod splat;
 use crate::error::{Result, invalid};
 use glam::{Mat4, Vec3};
 
-/// Formats of the offscreen targets.
+/// Formats of the offscreen targets. The stencil marks the pixels the fluid covers, over which
+/// the glass is drawn again when the rest of the frame comes from the cached background.
 pub(crate) const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24PlusStencil8;
+
+/// The stencil value of a pixel the fluid covers (the background's pixels keep 0).
+pub(crate) const FLUID_STENCIL: u32 = 1;
+
+/// Depth tested with `Less`, written or not, and the stencil `face` on both sides.
+pub(crate) fn depth_stencil(write: bool, face: wgpu::StencilFaceState) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: wgpu::StencilState {
+            front: face,
+            back: face,
+            read_mask: 0xff,
+            write_mask: 0xff,
+        },
+        bias: Default::default(),
+    }
+}
+
+/// Marks the pixels drawn with the pass's stencil reference.
+pub(crate) const STENCIL_MARK: wgpu::StencilFaceState = wgpu::StencilFaceState {
+    compare: wgpu::CompareFunction::Always,
+    fail_op: wgpu::StencilOperation::Keep,
+    depth_fail_op: wgpu::StencilOperation::Keep,
+    pass_op: wgpu::StencilOperation::Replace,
+};
+
+/// Draws only where the stencil equals the pass's reference, changing nothing in it.
+pub(crate) const STENCIL_WHERE_MARKED: wgpu::StencilFaceState = wgpu::StencilFaceState {
+    compare: wgpu::CompareFunction::Equal,
+    fail_op: wgpu::StencilOperation::Keep,
+    depth_fail_op: wgpu::StencilOperation::Keep,
+    pass_op: wgpu::StencilOperation::Keep,
+};
 
 /// The lighting code both shaders include.
 const LIGHTING: &str = include_str!("lighting.wgsl");

@@ -2,7 +2,7 @@
 
 use crate::error::Result;
 
-use super::{DEPTH_FORMAT, GrowableBuffer, shader};
+use super::{GrowableBuffer, STENCIL_MARK, depth_stencil, shader};
 
 /// Bytes per instance: position (3 × f32) and colour (RGBA8).
 const INSTANCE_BYTES: u64 = 16;
@@ -49,13 +49,7 @@ impl SplatPipeline {
                 topology: wgpu::PrimitiveTopology::TriangleStrip,
                 ..Default::default()
             },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth_stencil: Some(depth_stencil(true, STENCIL_MARK)),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &module,

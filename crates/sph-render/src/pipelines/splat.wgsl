@@ -70,11 +70,12 @@ fn fs_main(in: Splat) -> Shaded {
     }
     let hit = ray * (b - sqrt(disc));
     let n = (hit - in.centre) / r;
-    let clip = globals.proj * vec4<f32>(hit, 1.0);
+    // Only the projection's depth row and w are needed (w = −z for a perspective projection).
+    let clip_z = dot(vec4<f32>(globals.proj[0].z, globals.proj[1].z, globals.proj[2].z, globals.proj[3].z), vec4<f32>(hit, 1.0));
     var out: Shaded;
     out.colour = vec4<f32>(shade(in.albedo, n, -ray), 1.0);
     // Never nearer than the quad: the early depth test stays valid despite rounding, and a
     // sphere cut by the near plane shows its cut there.
-    out.depth = max(clip.z / clip.w, in.clip.z);
+    out.depth = max(clip_z / -hit.z, in.clip.z);
     return out;
 }
