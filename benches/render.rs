@@ -1,5 +1,6 @@
 //! Rendering cost: a 1920×1080 splat frame of a dam-break block (the fluid fills about half the
-//! frame), with and without leaving out hidden splats, and marching cubes at two cell sizes.
+//! frame), with and without leaving out hidden splats and with and without the cached
+//! background, and marching cubes at two cell sizes.
 //! `SPH_BENCH_SPLATS` (default 10000,100000) and `SPH_BENCH_SURFACE` (default 50000,500000)
 //! pick the particle counts. The splat group prints which adapter drew.
 
@@ -53,8 +54,13 @@ fn splats(c: &mut Criterion) {
         });
         frame.objects = meshes.objects_of(&sim).unwrap();
         group.throughput(Throughput::Elements(n as u64));
-        for (name, cull) in [("culled", true), ("all", false)] {
+        for (name, cull, cache) in [
+            ("culled", true, true),
+            ("culled_uncached", true, false),
+            ("all", false, true),
+        ] {
             renderer.cull_hidden = cull;
+            renderer.cache_background = cache;
             group.bench_function(BenchmarkId::new(name, n), |b| {
                 b.iter(|| renderer.render(&frame).unwrap())
             });

@@ -43,7 +43,7 @@ def test_view_returns_the_same_simulation_advanced_to_the_script_s_end(display, 
     sim = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=500))
     got = sphfluid.view(sim, script=quit_at(tmp_path, 0.3), width=320, height=240)
     assert got is sim
-    # Events play at the first tick (1/60 s of simulated time) at or after their time.
+    # Events play at their time: the tick they fall in ends there.
     assert abs(sim.time - 0.3) < 1e-6
     # A second window in the same process opens on the same event loop.
     again = sphfluid.view(sim, frames=3, width=320, height=240)

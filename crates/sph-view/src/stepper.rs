@@ -1,4 +1,5 @@
-//! The simulation thread. It steps in ticks of [`TICK`] of simulated time, paced to wall time,
+//! The simulation thread. It steps in ticks of at least [`TICK`] of simulated time (whole
+//! adaptive steps, the last not shortened to land on the tick), paced to wall time,
 //! applies the window's commands between ticks and publishes a [`Snapshot`] after each; it never
 //! waits for drawing, and drawing only ever takes the latest snapshot.
 
@@ -15,12 +16,15 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// Simulated time between two snapshots, s: one display refresh.
+/// The least simulated time between two snapshots, s: one display refresh (a tick ends with
+/// the first step that reaches it).
 pub const TICK: f64 = 1.0 / 60.0;
 /// The fastest a grabbed collider follows the cursor, m/s: faster walls fling the fluid.
 pub const MAX_COLLIDER_SPEED: f32 = 1.5;
 /// The fastest a grabbed collider turns, rad/s.
 pub const MAX_COLLIDER_TURN: f32 = 4.0;
+/// A script event this close (s) ahead of simulated time is due: rounding, not time.
+pub(crate) const SCRIPT_SLACK: f64 = 1e-9;
 /// Behind wall time by more than this (s), the simulation stops trying to catch up.
 const MAX_LAG: f64 = 0.25;
 /// The real-time factor is measured over this much wall time, s.
@@ -251,11 +255,11 @@ impl<'a> Stepper<'a> {
         self.shared.quit.load(Ordering::Relaxed)
     }
 
-    /// The time to wait at for script events that fall in the next tick, if any are unplayed.
+    /// The time to wait at for the next unplayed script event, once simulated time has reached it.
     fn script_due(&self) -> Option<f64> {
         let t = self.sim.time();
         let next = *self.script_times.get(self.script_done)?;
-        (next < t + TICK - 1e-9).then_some(t)
+        (next < t + SCRIPT_SLACK).then_some(t)
     }
 
     fn wait_for_script(&mut self, at: f64) {
@@ -297,17 +301,26 @@ impl<'a> Stepper<'a> {
         }
     }
 
-    /// Advances one tick. Without a script, a command that arrives mid-tick ends it early (after
-    /// at least one substep), so that a person's drag acts within a substep rather than a tick.
+    /// Advances one tick, in whole steps, or exactly to the next script event if whole steps
+    /// could reach it (events play at their time). Without a script, a command that arrives
+    /// mid-tick ends it early (after at least one substep), so that a person's drag acts within
+    /// a substep rather than a tick.
     fn tick(&mut self) {
         self.step_once = false;
         self.steer_grabbed();
         let target = self.sim.time() + TICK;
+        // No step is longer than `max_dt`, so a tick of whole steps ends before this.
+        let reach = target + f64::from(self.sim.scene().time.max_dt);
+        let event = self
+            .script_times
+            .get(self.script_done)
+            .copied()
+            .filter(|&e| e < reach);
         let quit = self.shared.quit.clone();
         let interruptible = self.script_times.is_empty();
         let (commands, arrived) = (&self.commands, &mut self.arrived);
         let mut substeps = 0;
-        let result = self.sim.advance_past_while(target, || {
+        let keep_going = || {
             substeps += 1;
             if quit.load(Ordering::Relaxed) {
                 return false;
@@ -320,7 +333,11 @@ impl<'a> Stepper<'a> {
                 return false;
             }
             true
-        });
+        };
+        let result = match event {
+            Some(at) => self.sim.advance_to_while(at, keep_going),
+            None => self.sim.advance_past_while(target, keep_going),
+        };
         if let Err(e) = result {
             self.error = Some(format!("the step failed and the simulation is paused: {e}"));
             self.paused = true;

@@ -8,7 +8,7 @@ use crate::orbit::Orbit;
 use crate::panel::{FrameFigures, Panel, RenderMode, Request};
 use crate::script::{Action, Button, Event};
 use crate::stats::{FrameLine, Stats};
-use crate::stepper::{ColourBy, Command, Shared, Snapshot, TICK};
+use crate::stepper::{ColourBy, Command, SCRIPT_SLACK, Shared, Snapshot};
 use glam::Vec2;
 use sph_core::Resolution;
 use sph_render::{
@@ -406,7 +406,7 @@ impl<'o> App<'o> {
             live.paused_since = Some(Instant::now());
         }
         let until = match (snapshot.waiting, live.paused_since, self.script.get(next)) {
-            (Some(at), _, _) => at + TICK - 1e-9,
+            (Some(at), _, _) => at + SCRIPT_SLACK,
             (None, Some(since), Some(e))
                 if since.elapsed().as_secs_f64() >= e.t - snapshot.time =>
             {
@@ -1044,10 +1044,16 @@ fn new_event_loop() -> Result<EventLoop<()>> {
         winit::platform::x11::EventLoopBuilderExtX11::with_any_thread(&mut builder, true);
         winit::platform::wayland::EventLoopBuilderExtWayland::with_any_thread(&mut builder, true);
     }
-    builder.build().map_err(|e| {
-        ViewError::Window(format!(
+    builder.build().map_err(|e| match e {
+        winit::error::EventLoopError::RecreationAttempt => ViewError::Window(
+            "a window was already opened from another thread of this process, and the windowing \
+             library (winit) allows one event loop per process: open every window from the \
+             thread that opened the first"
+                .into(),
+        ),
+        e => ViewError::Window(format!(
             "cannot reach the windowing system ({e}); on a machine without a display, run \
              under Xvfb (xvfb-run sphfluid view ...)"
-        ))
+        )),
     })
 }
