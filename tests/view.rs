@@ -234,6 +234,38 @@ fn a_scripted_pull_is_repeatable_and_moves_the_water_toward_the_cursor_and_a_pus
     );
 }
 
+/// Ctrl-drag on the glass (its front wall, over the water and in front of the room's near
+/// wall, which is not drawn) moves the glass toward the cursor; the room stays where it was.
+#[test]
+fn a_scripted_ctrl_drag_moves_the_glass_and_not_the_room() {
+    let x = Display::start();
+    let dir = scratch("grab");
+    let lines = [
+        r#"{"t": 1.0, "event": "move", "x": 640, "y": 600}"#,
+        r#"{"t": 1.0, "event": "press", "button": "left", "shift": false, "ctrl": true}"#,
+        r#"{"t": 1.2, "event": "move", "x": 700, "y": 600}"#,
+        r#"{"t": 1.6, "event": "release", "button": "left"}"#,
+        r#"{"t": 1.7, "event": "quit"}"#,
+    ];
+    let path = dir.join("grab.jsonl");
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    let sim = scripted(&x, &dir, &path, "grab.json");
+    let stats = frames(&dir.join("grab.json.stats"));
+    assert!(
+        stats.iter().any(|l| l["grabbed"].as_u64() == Some(0)),
+        "the glass (collider 0) was grabbed"
+    );
+    let glass = sim.collider_pose(0).unwrap().translation;
+    let room = sim.collider_pose(1).unwrap().translation;
+    // The cursor moved 60 pixels to the right: about 2 cm at the glass at this zoom.
+    assert!(glass.x > 0.005, "the glass moved to {glass}");
+    assert!(
+        glass.y.abs() < 1e-3 && glass.z.abs() < 0.01,
+        "the glass moved to {glass}"
+    );
+    assert_eq!(room, sph_core::Vec3::new(0.0, 0.12, 0.0), "the room moved");
+}
+
 /// Waits for the stats file to show a frame past `time` simulated seconds.
 fn wait_for(stats: &Path, time: f64) {
     let start = Instant::now();

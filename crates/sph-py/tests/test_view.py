@@ -5,6 +5,7 @@ import json
 import os
 import subprocess
 import tempfile
+import threading
 
 import pytest
 
@@ -84,3 +85,25 @@ def test_bad_options_raise_before_a_window_opens_and_change_nothing(display, tmp
     with pytest.raises(errors.ConfigError, match="line 1"):
         sphfluid.view(sim, script=bad)
     assert sim.time == 0.0
+
+
+def test_a_window_from_a_second_thread_says_why_it_cannot(display):
+    sim = sphfluid.Simulation(sphfluid.Scene.dam_break(particles=200))
+    # The first window of the process (here or in an earlier test) gives its thread the loop.
+    sphfluid.view(sim, frames=2, width=160, height=120)
+    caught: list[BaseException] = []
+
+    def elsewhere() -> None:
+        try:
+            sphfluid.view(sim, frames=2, width=160, height=120)
+        except BaseException as e:  # noqa: BLE001 - handed to the main thread
+            caught.append(e)
+
+    thread = threading.Thread(target=elsewhere)
+    thread.start()
+    thread.join()
+    assert len(caught) == 1
+    assert isinstance(caught[0], errors.SimulationError), type(caught[0])
+    assert "from the thread that opened the first" in str(caught[0])
+    # The thread that holds the loop still opens windows.
+    assert sphfluid.view(sim, frames=2, width=160, height=120) is sim

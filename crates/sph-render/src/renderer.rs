@@ -297,22 +297,29 @@ impl Renderer {
     }
 
     /// Draws `frame` into `target` (a window's swapchain image) instead of the renderer's own
-    /// image. The target has this renderer's size and is a render attachment in
-    /// [`Renderer::format`], or in its non-sRGB twin with that format among its view formats;
+    /// image. The target has this renderer's size, one 2D layer, one mip level and one sample,
+    /// and is a render attachment in [`Renderer::format`], or in its non-sRGB twin with that
+    /// format among its view formats (wgpu cannot be asked which: another fails inside wgpu);
     /// with `COPY_DST` usage it can take the cached background (see
     /// [`Renderer::cache_background`]). Fails, drawing nothing, on a target that is none of
     /// these, and as [`Renderer::render`].
     pub fn draw_to(&mut self, frame: &Frame<'_>, target: &wgpu::Texture) -> Result<()> {
         let size = (target.width(), target.height());
         let compatible = target.format().remove_srgb_suffix() == self.format.remove_srgb_suffix();
+        let plain = target.dimension() == wgpu::TextureDimension::D2
+            && target.depth_or_array_layers() == 1
+            && target.mip_level_count() == 1
+            && target.sample_count() == 1;
         if size != (self.width, self.height)
             || !compatible
+            || !plain
             || !target
                 .usage()
                 .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
         {
             return Err(invalid(format!(
-                "renderer: target {}x{} {:?} ({:?}): it must be a {}x{} render attachment in {:?}",
+                "renderer: target {}x{} {:?} ({:?}): it must be a {}x{} render attachment in {:?}, \
+                 one 2D layer, one mip level, one sample",
                 size.0,
                 size.1,
                 target.format(),

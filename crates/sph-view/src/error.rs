@@ -19,6 +19,10 @@ pub enum ViewError {
     /// The windowing system refused (no display, or a window was already open in this thread).
     #[error("window: {0}")]
     Window(String),
+    /// A window was asked for from a second thread of the process: the windowing library
+    /// (winit) allows one event loop per process, kept by the thread that opened the first.
+    #[error("window: {0}")]
+    OtherThread(String),
     /// Drawing failed.
     #[error(transparent)]
     Render(#[from] sph_render::RenderError),

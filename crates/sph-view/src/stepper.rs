@@ -170,6 +170,8 @@ pub(crate) struct Stepper<'a> {
     script_done: usize,
     paused: bool,
     step_once: bool,
+    /// Simulated time the last tick carried, s.
+    last_tick: f64,
     pull: Option<Pull>,
     strength: f32,
     radius: f32,
@@ -218,6 +220,7 @@ impl<'a> Stepper<'a> {
             script_done: 0,
             paused: false,
             step_once: false,
+            last_tick: TICK,
             pull: None,
             grabbed: None,
             colour: ColourBy::Water,
@@ -334,10 +337,12 @@ impl<'a> Stepper<'a> {
             }
             true
         };
+        let start = self.sim.time();
         let result = match event {
-            Some(at) => self.sim.advance_to_while(at, keep_going),
-            None => self.sim.advance_past_while(target, keep_going),
+            Some(at) => self.sim.advance_to_while(at, keep_going).map(|_| ()),
+            None => self.sim.advance_past_while(target, keep_going).map(|_| ()),
         };
+        self.last_tick = self.sim.time() - start;
         if let Err(e) = result {
             self.error = Some(format!("the step failed and the simulation is paused: {e}"));
             self.paused = true;
@@ -360,7 +365,9 @@ impl<'a> Stepper<'a> {
         }
         let ahead = (self.sim.time() - self.pace.1) - now.duration_since(self.pace.0).as_secs_f64();
         if ahead < -MAX_LAG {
-            self.reanchor();
+            // Behind: the clock starts again here, but the real-time factor keeps measuring
+            // (cleared, it read 0 each time the simulation fell this far behind).
+            self.pace = (now, self.sim.time());
         }
         let deadline = now + Duration::from_secs_f64(ahead.max(0.0));
         loop {
@@ -555,7 +562,8 @@ impl<'a> Stepper<'a> {
     }
 
     fn grab(&mut self, ray: &Ray) {
-        let Some((index, t)) = pick::collider(ray, &self.meshes, &self.poses()) else {
+        let sides: Vec<_> = self.scene.colliders.iter().map(|c| c.side).collect();
+        let Some((index, t)) = pick::collider(ray, &self.meshes, &self.poses(), &sides) else {
             return;
         };
         let (Ok(pose), Ok(before)) = (
@@ -593,7 +601,9 @@ impl<'a> Stepper<'a> {
         let Ok(now) = self.sim.collider_pose(g.index) else {
             return;
         };
-        let tick = TICK as f32;
+        // A tick of whole steps lasts as long as the last one did, more or less, and at least
+        // TICK: steered over TICK, a 20 ms tick carried the collider a fifth past its target.
+        let tick = self.last_tick.max(TICK) as f32;
         let linear =
             ((g.target.translation - now.translation) / tick).clamp_length_max(MAX_COLLIDER_SPEED);
         let (axis, angle) = (g.target.rotation * now.rotation.inverse()).to_axis_angle();

@@ -507,10 +507,14 @@ impl<'o> App<'o> {
 }
 
 impl Live {
+    /// Follows the window's new size; past the adapter's largest texture the picture keeps
+    /// that size (the window shows it in a corner) rather than fail.
     fn resize(&mut self, width: u32, height: u32, options: &ViewOptions) -> Result<()> {
         if width == 0 || height == 0 {
             return Ok(());
         }
+        let max = self.gpu.device().limits().max_texture_dimension_2d;
+        let (width, height) = (width.min(max), height.min(max));
         let (config, _) = configure(&self.gpu, &self.surface, width, height, options)?;
         self.renderer =
             Renderer::with_format(&self.gpu, config.width, config.height, self.view_format)?;
@@ -1045,7 +1049,7 @@ fn new_event_loop() -> Result<EventLoop<()>> {
         winit::platform::wayland::EventLoopBuilderExtWayland::with_any_thread(&mut builder, true);
     }
     builder.build().map_err(|e| match e {
-        winit::error::EventLoopError::RecreationAttempt => ViewError::Window(
+        winit::error::EventLoopError::RecreationAttempt => ViewError::OtherThread(
             "a window was already opened from another thread of this process, and the windowing \
              library (winit) allows one event loop per process: open every window from the \
              thread that opened the first"

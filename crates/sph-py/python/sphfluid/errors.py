@@ -30,7 +30,9 @@ class TimeStepError(SphError, ValueError):
 class SimulationError(SphError, RuntimeError):
     """A step that produced non-finite values (it was undone), an ``advance`` that needed steps
     below ``time.min_dt`` or more than ``time.max_substeps`` (the simulation stays at its last
-    substep), or a call made while another thread steps the simulation."""
+    substep), a call made while another thread steps the simulation, or a window asked for
+    from a thread other than the one that opened the process's first (one event loop per
+    process)."""
 
 
 class NoAdapterError(SphError, RuntimeError):
