@@ -336,7 +336,7 @@ fn a_real_pointer_pulls_and_a_bad_value_typed_in_the_panel_changes_nothing() {
     x.xdotool(&["click", "1"]);
     // As a person does, with frames between the click and the keys. Typed within milliseconds
     // of the click (as xdotool does), the click, the keys and the Enter could fall in one frame
-    // of the panel's, and the Enter went unreported in 2 runs of 20.
+    // of the panel's, and the Enter went unreported in 3 runs of 34.
     std::thread::sleep(Duration::from_millis(300));
     x.xdotool(&["key", "ctrl+a"]);
     x.xdotool(&["type", "--", "-5"]);
