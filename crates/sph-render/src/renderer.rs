@@ -116,8 +116,8 @@ pub struct Renderer {
     /// Keep the frame's still part (the background colour, the colliders and the glass, seen
     /// from the same camera in the same light) as an image once two frames in a row show it,
     /// and draw each later frame as a copy of it with only the fluid drawn over it (and the
-    /// glass again where the fluid is). The image is the same; on by default. A software
-    /// adapter draws the pour into the glass at 1280×720 in about half the time.
+    /// glass again where the fluid is). The image is the same; on by default. On lavapipe, a
+    /// frame of the pour into the glass at 960×720 took 24–30 ms of CPU instead of 41.
     pub cache_background: bool,
 }
 

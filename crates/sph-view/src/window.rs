@@ -508,7 +508,7 @@ impl<'o> App<'o> {
 
 impl Live {
     /// Follows the window's new size; past the adapter's largest texture the picture keeps
-    /// that size (the window shows it in a corner) rather than fail.
+    /// that size rather than fail (wgpu refuses a larger surface).
     fn resize(&mut self, width: u32, height: u32, options: &ViewOptions) -> Result<()> {
         if width == 0 || height == 0 {
             return Ok(());
