@@ -266,6 +266,42 @@ fn a_scripted_ctrl_drag_moves_the_glass_and_not_the_room() {
     assert_eq!(room, sph_core::Vec3::new(0.0, 0.12, 0.0), "the room moved");
 }
 
+/// A window made wider than the adapter's largest texture keeps drawing at that size (wgpu's
+/// surface refused 16,385 pixels with a panic) and draws on once it is made small again.
+#[test]
+fn a_window_resized_past_the_largest_texture_draws_on() {
+    let x = Display::start();
+    let dir = scratch("resize");
+    let child = x
+        .sphfluid(
+            &[
+                "pour_glass",
+                "--width",
+                "640",
+                "--height",
+                "360",
+                "--frames",
+                "150",
+                "--stats",
+                "stats.jsonl",
+            ],
+            &dir,
+        )
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stats = dir.join("stats.jsonl");
+    let window = x.xdotool(&["search", "--sync", "--name", "sphfluid"]);
+    let window = window.lines().next().unwrap().to_owned();
+    wait_for(&stats, 0.3);
+    x.xdotool(&["windowsize", &window, "16385", "64"]);
+    std::thread::sleep(Duration::from_millis(500));
+    x.xdotool(&["windowsize", &window, "640", "360"]);
+    let out = child.wait_with_output().unwrap();
+    ran(&out);
+    assert_eq!(frames(&stats).len(), 150, "every frame was drawn");
+}
+
 /// Waits for the stats file to show a frame past `time` simulated seconds.
 fn wait_for(stats: &Path, time: f64) {
     let start = Instant::now();

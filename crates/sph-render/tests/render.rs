@@ -399,6 +399,48 @@ fn the_container_shows_its_far_walls_and_hides_none_of_the_fluid() {
     assert_ne!(bare.rgba, in_tank.rgba, "the tank is not drawn");
 }
 
+/// `draw_to` takes a plain image of the renderer's size and format and refuses every other
+/// (wgpu would panic on them), drawing nothing.
+#[test]
+fn draw_to_refuses_targets_it_cannot_draw_into() {
+    let mut r = renderer();
+    let device = r.gpu().device().clone();
+    let format = r.format();
+    let texture = |width, layers, mips, samples, usage| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("target"),
+            size: wgpu::Extent3d {
+                width,
+                height: H,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: mips,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+    let frame = Frame::new(tank_camera());
+    for (name, target) in [
+        ("another size", texture(W + 1, 1, 1, 1, attachment)),
+        ("two layers", texture(W, 2, 1, 1, attachment)),
+        ("two mip levels", texture(W, 1, 2, 1, attachment)),
+        ("four samples", texture(W, 1, 1, 4, attachment)),
+        (
+            "no attachment",
+            texture(W, 1, 1, 1, wgpu::TextureUsages::COPY_DST),
+        ),
+    ] {
+        let err = r.draw_to(&frame, &target).unwrap_err().to_string();
+        assert!(err.contains("render attachment"), "{name}: {err}");
+    }
+    let good = texture(W, 1, 1, 1, attachment | wgpu::TextureUsages::COPY_DST);
+    r.draw_to(&frame, &good).unwrap();
+}
+
 #[test]
 fn bad_frames_are_refused_and_the_renderer_still_draws() {
     let mut r = renderer();
