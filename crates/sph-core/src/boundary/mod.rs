@@ -2,6 +2,7 @@
 
 pub(crate) mod akinci2012;
 mod collider;
+mod glass;
 mod model;
 mod parting;
 mod response;

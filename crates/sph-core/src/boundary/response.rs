@@ -1,6 +1,7 @@
 //! The collision response of Müller et al. (SCA 2003), section 4.4: project the particle back to
 //! the surface and reflect its normal velocity relative to the wall.
 
+use super::glass::Glass;
 use super::{Collider, Shape, Side};
 use crate::error::{FieldErrors, SphError};
 use crate::math::{Pose, Vec3};
@@ -22,50 +23,8 @@ struct Active {
     /// A box container: its inside is its bounding box, and a particle at least its radius
     /// from every face touches nothing, which needs no projection to tell.
     box_container: bool,
-    /// A glass obstacle: the cylinders around and inside it that no face comes into.
-    glass: Option<GlassClearance>,
-}
-
-/// Where a particle certainly clears a glass (local frame, m): inside its cavity (within the
-/// radius of the inner polygon's inscribed circle, above the floor) or outside its outer
-/// circle. The mesh query otherwise dominates a step of water in a glass.
-#[derive(Clone, Copy, Debug)]
-struct GlassClearance {
-    inner: f32,
-    floor: f32,
-    outer: f32,
-    height: f32,
-}
-
-impl GlassClearance {
-    fn of(shape: &Shape, side: Side) -> Option<Self> {
-        match *shape {
-            Shape::Glass {
-                radius,
-                height,
-                thickness,
-                segments,
-            } if side == Side::Obstacle => Some(Self {
-                inner: (radius - thickness) * (std::f32::consts::PI / segments.max(3) as f32).cos(),
-                floor: thickness,
-                outer: radius,
-                height,
-            }),
-            _ => None,
-        }
-    }
-
-    #[inline]
-    fn clears(&self, local: Vec3, radius: f32) -> bool {
-        let reach = radius * (1.0 + INTERIOR_SLACK);
-        // Not `hypot`: libm's guards against overflow cost more than the rest of the test, and
-        // a glass's local coordinates are far from overflowing when squared.
-        let r = (local.x * local.x + local.z * local.z).sqrt();
-        (r < self.inner - reach && local.y > self.floor + reach)
-            || r > self.outer + reach
-            || local.y > self.height + reach
-            || local.y < -reach
-    }
+    /// A glass obstacle: where a particle clears it, and its cavity's faces.
+    glass: Option<Glass>,
 }
 
 /// All colliders of a simulation, with their current poses.
@@ -92,7 +51,7 @@ impl Boundary {
                     active.push(Active {
                         box_container: matches!(c.shape, Shape::Cuboid { .. })
                             && c.side == Side::Container,
-                        glass: GlassClearance::of(&c.shape, c.side),
+                        glass: Glass::of(&c.shape, c.side),
                         bounded: c.shape.bounded_query(),
                         local_min: aabb.mins,
                         local_max: aabb.maxs,
@@ -284,8 +243,13 @@ impl Active {
         if self.box_container && self.clear_inside(local, radius) {
             return false;
         }
-        if self.glass.is_some_and(|g| g.clears(local, radius)) {
-            return false;
+        if let Some(glass) = &self.glass {
+            if glass.clears(local, radius) {
+                return false;
+            }
+            if let Some(face) = glass.cavity_face(local) {
+                return self.respond(pose, radius, local, face, x, v);
+            }
         }
         let margin = Vec3::splat(radius + search);
         let near_box = local.cmpge(self.local_min - margin).all()
@@ -308,10 +272,26 @@ impl Active {
         else {
             return false;
         };
-        let signed = (local - projection.point).dot(outward);
+        self.respond(pose, radius, local, (projection.point, outward), x, v)
+    }
+
+    /// The response to the surface point `surface` nearest `local`, whose normal out of the
+    /// shape is `outward` (both local): a particle closer than its radius, or on the wrong
+    /// side, is put at its radius from the surface and its velocity into the wall reflected.
+    #[inline]
+    fn respond(
+        &self,
+        pose: &Pose,
+        radius: f32,
+        local: Vec3,
+        (surface, outward): (Vec3, Vec3),
+        x: &mut Vec3,
+        v: &mut Vec3,
+    ) -> bool {
+        let signed = (local - surface).dot(outward);
         let (target, into_fluid) = match self.side {
-            Side::Container if signed > -radius => (projection.point - outward * radius, -outward),
-            Side::Obstacle if signed < radius => (projection.point + outward * radius, outward),
+            Side::Container if signed > -radius => (surface - outward * radius, -outward),
+            Side::Obstacle if signed < radius => (surface + outward * radius, outward),
             _ => return false,
         };
         *x = pose.transform_point(target);
@@ -355,6 +335,7 @@ impl Active {
 #[cfg(test)]
 mod tests {
     use super::*;
+
     use crate::math::splitmix64;
 
     /// The box shortcut skips only particles the projection leaves alone: points all over a
@@ -438,11 +419,15 @@ mod tests {
         );
     }
 
-    /// The glass shortcut skips only particles the projection leaves alone: points in and
-    /// around a tilted, coarse glass (12 segments), at radii from a tenth of a millimetre to
-    /// 1 cm, end where the full mesh projection puts them.
+    /// The glass's shortcuts change no projection beyond rounding: points in and around a
+    /// tilted, coarse glass (12 segments), at radii from a tenth of a millimetre to 1 cm. Those
+    /// it skips are left alone by the mesh projection, bit for bit; those it projects onto the
+    /// cavity's floor or wall end where the mesh projection puts them, with the same contact
+    /// and velocity, within 2·10⁻⁷ m (a few roundings of a 10 cm glass's coordinates through
+    /// the tilted pose) and the tilt of the mesh's normal: the shortcut's normals are exact,
+    /// and the mesh's err by the rounding of the offset they normalise.
     #[test]
-    fn the_glass_shortcut_changes_no_projection() {
+    fn the_glass_shortcuts_change_no_projection() {
         let mut glass = Collider::new(
             Shape::Glass {
                 radius: 0.04,
@@ -461,24 +446,50 @@ mod tests {
             ..shortcut.clone()
         };
         let pose = shortcut.pose;
-        let g = shortcut.glass.expect("the shortcut applies");
+        let g = shortcut.glass.clone().expect("the shortcut applies");
         let mut state = 16;
         let mut unit = || (splitmix64(&mut state) >> 40) as f32 / (1u64 << 24) as f32;
-        let mut skipped = 0;
-        for _ in 0..20_000 {
-            let local = Vec3::new(unit() - 0.5, unit() * 1.3 - 0.1, unit() - 0.5) * 0.12;
+        let (mut skipped, mut faced) = (0, 0);
+        for i in 0..40_000 {
+            // Every other point inside the cavity's bounding cylinder, where the water is.
+            let local = if i % 2 == 0 {
+                Vec3::new(unit() - 0.5, unit() * 1.3 - 0.1, unit() - 0.5) * 0.12
+            } else {
+                Vec3::new(unit() - 0.5, unit() * 1.1 + 0.02, unit() - 0.5) * 0.08
+            };
             let x0 = pose.transform_point(local);
             let v0 = Vec3::new(unit() - 0.5, unit() - 0.5, unit() - 0.5);
             let radius = 1e-4 + 0.01 * unit();
             let (mut xa, mut va, mut xb, mut vb) = (x0, v0, x0, v0);
             let a = shortcut.resolve(&pose, radius, 0.01, &mut xa, &mut va);
             let b = full.resolve(&pose, radius, 0.01, &mut xb, &mut vb);
-            assert_eq!((a, xa, va), (b, xb, vb), "at {local} with radius {radius}");
-            skipped += usize::from(g.clears(pose.inverse_transform_point(x0), radius));
+            let local = pose.inverse_transform_point(x0);
+            if g.clears(local, radius) {
+                skipped += 1;
+                assert_eq!(
+                    (a, xa, va),
+                    (b, xb, vb),
+                    "skipped at {local}, radius {radius}"
+                );
+                continue;
+            }
+            faced += usize::from(g.cavity_face(local).is_some());
+            // The mesh's normal is the offset to its surface normalised: the offset's rounding,
+            // a few 10⁻⁹ m at 5 cm, tilts it by up to 10⁻⁷ m over the offset's length, which
+            // is at least the start's distance from the cavity's nearest plane; the particle is
+            // then put its radius along that normal.
+            let offset = g.nearest_facet(local).2.abs().min((local.y - 0.004).abs());
+            let tilt = 1e-7 / offset;
+            assert_eq!(a, b, "contact at {local} with radius {radius}");
+            assert!(
+                (xa - xb).length() <= 2e-7 + radius * tilt
+                    && (va - vb).length() <= 1e-6 + v0.length() * tilt,
+                "at {local} with radius {radius}: {xa} {va} against the mesh's {xb} {vb}"
+            );
         }
         assert!(
-            skipped > 5_000,
-            "the shortcut is taken ({skipped} of 20,000)"
+            skipped > 10_000 && faced > 3_000,
+            "both shortcuts are taken ({skipped} skipped, {faced} on the cavity's faces)"
         );
     }
 }
