@@ -2,11 +2,9 @@
 //! the floor or inner-wall facet nearest a particle inside its cavity. Water in a glass touches
 //! little else, and the mesh's BVH query had been a quarter of a PBF step of `pour_glass`.
 
+use super::response::INTERIOR_SLACK;
 use super::{Shape, Side};
 use crate::math::Vec3;
-
-/// The share of a particle's radius by which [`Glass::clears`] errs on the side of projecting.
-const CLEARANCE_SLACK: f32 = 1e-3;
 
 /// A glass obstacle's shortcuts, in its local frame (m): the mesh of
 /// [`super::glass_mesh`] seen as an outer cylinder around a convex polygonal cavity.
@@ -70,11 +68,12 @@ impl Glass {
         })
     }
 
-    /// Whether a particle of `radius` at `local` lies farther than its radius from every face:
-    /// inside the cavity's inscribed cylinder above the floor, or outside the outer cylinder.
+    /// Whether a particle of `radius` at `local` lies farther than its radius (and a slack)
+    /// from every face: inside the cavity's inscribed cylinder above the floor, outside the
+    /// outer cylinder, above the rim or below the base.
     #[inline]
     pub fn clears(&self, local: Vec3, radius: f32) -> bool {
-        let reach = radius * (1.0 + CLEARANCE_SLACK);
+        let reach = radius * (1.0 + INTERIOR_SLACK);
         // Not `hypot`: libm's guards against overflow cost more than the rest of the test, and
         // a glass's local coordinates are far from overflowing when squared.
         let r = (local.x * local.x + local.z * local.z).sqrt();
@@ -87,14 +86,15 @@ impl Glass {
     /// For `local` strictly inside the cavity (inside every inner facet, above the floor,
     /// below the rim), the nearest point of the glass and the unit normal out of the glass
     /// there. Every other face lies beyond the cavity's walls, so this is the point the mesh
-    /// projection finds. `None` elsewhere, where the mesh decides.
+    /// projection finds (either of two equally near faces where they tie). `None` elsewhere,
+    /// where the mesh decides.
     #[inline]
     pub fn cavity_face(&self, local: Vec3) -> Option<(Vec3, Vec3)> {
         if !(local.y > self.floor && local.y < self.height) {
             return None;
         }
         let (nx, nz, wall) = self.nearest_facet(local);
-        if wall <= 0.0 || wall.is_nan() {
+        if wall <= 0.0 {
             return None;
         }
         let above_floor = local.y - self.floor;
@@ -126,5 +126,41 @@ impl Glass {
             .fold((0.0, 0.0, f32::INFINITY), |best, f| {
                 if f.2 < best.2 { f } else { best }
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::splitmix64;
+
+    /// The sector search finds the facet a search of all of them finds, at every count from 3
+    /// to 1,024 segments, for points all round the axis (the angle wraps at ±π and 2π).
+    #[test]
+    fn nearest_facet_is_the_nearest_of_all() {
+        let mut state = 19;
+        let mut unit = || (splitmix64(&mut state) >> 40) as f32 / (1u64 << 24) as f32;
+        for segments in [3, 4, 5, 12, 48, 1023, 1024] {
+            let shape = Shape::Glass {
+                radius: 0.04,
+                height: 0.1,
+                thickness: 0.004,
+                segments,
+            };
+            let glass = Glass::of(&shape, Side::Obstacle).expect("a glass obstacle");
+            for _ in 0..5_000 {
+                let local = Vec3::new(unit() - 0.5, 0.5, unit() - 0.5) * 0.08;
+                let (_, _, found) = glass.nearest_facet(local);
+                let all = glass
+                    .facets
+                    .iter()
+                    .map(|(nx, nz, d)| d - (nx * local.x + nz * local.z))
+                    .fold(f32::INFINITY, f32::min);
+                assert!(
+                    (found - all).abs() <= 1e-8,
+                    "{segments} segments at {local}: {found} against {all}"
+                );
+            }
+        }
     }
 }
