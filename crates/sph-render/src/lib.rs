@@ -5,7 +5,8 @@
 //!   (llvmpipe); `WGPU_BACKEND` may choose. Without any adapter it fails with an install hint.
 //! - [`Renderer`] draws [`Frame`]s to RGBA [`Image`]s: sphere-impostor splats with true depth,
 //!   coloured uniformly or through a perceptual [`ColourMap`]; collider meshes (tank, ball, glass);
-//!   a reconstructed surface. Pipelines, targets and buffers are made once and reused.
+//!   a reconstructed surface; or the particles as water ([`FluidLook`]: screen-space fluid
+//!   rendering with refraction and absorption). Pipelines, targets and buffers are made once and reused.
 //! - [`surface::reconstruct`] turns particles into a watertight triangle mesh by marching cubes
 //!   over a sparse, rayon-parallel scalar field; [`TriangleMesh`] exports OBJ and PLY.
 //! - [`Image::save_png`] and [`GifWriter`] write files.
@@ -27,12 +28,14 @@ pub mod camera;
 pub mod colliders;
 pub mod colour;
 pub mod error;
+pub mod fluid;
 pub mod gpu;
 pub mod image;
 mod occlusion;
 mod pipelines;
 pub mod readback;
 pub mod renderer;
+mod spray;
 pub mod surface;
 pub mod trimesh;
 
@@ -40,6 +43,7 @@ pub use camera::Camera;
 pub use colliders::{ColliderMeshes, collider_bounds, collider_mesh, fixed_camera, scene_camera};
 pub use colour::{ColourMap, Colouring, ValueRange, WATER};
 pub use error::{RenderError, Result};
+pub use fluid::{FluidLook, FluidOutput};
 pub use gpu::Gpu;
 pub use image::{GifWriter, Image};
 pub use pipelines::mesh::MeshStyle;

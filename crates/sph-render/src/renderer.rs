@@ -1,15 +1,18 @@
 //! The headless renderer: offscreen targets, pipelines and buffers made once, reused each frame.
 
 use crate::camera::Camera;
-use crate::colour::Colouring;
+use crate::colour::{Colouring, WATER};
 use crate::error::{Result, invalid};
+use crate::fluid::FluidLook;
 use crate::gpu::Gpu;
 use crate::image::Image;
 use crate::occlusion::Occlusion;
+use crate::pipelines::fluid::{FluidFrame, FluidPipeline};
 use crate::pipelines::mesh::{GpuMesh, MeshDraw, MeshPipeline, MeshStyle, Part};
 use crate::pipelines::splat::SplatPipeline;
 use crate::pipelines::{COLOUR_FORMAT, DEPTH_FORMAT, FLUID_STENCIL, globals, globals_layout};
 use crate::readback::Readback;
+use crate::spray::{Split, split};
 use crate::trimesh::TriangleMesh;
 use glam::{Mat4, Vec3};
 use rayon::prelude::*;
@@ -57,6 +60,9 @@ pub struct Frame<'a> {
     pub camera: Camera,
     /// The particles, if drawn as splats.
     pub splats: Option<Splats<'a>>,
+    /// Draw the splats as water with this look (screen-space fluid rendering) instead of as
+    /// spheres; their colouring is then unused, and so is `surface`.
+    pub fluid: Option<FluidLook>,
     /// A reconstructed fluid surface, drawn opaque in `surface_colour`.
     pub surface: Option<&'a TriangleMesh>,
     /// Colour of the surface, sRGB.
@@ -73,6 +79,7 @@ impl<'a> Frame<'a> {
         Self {
             camera,
             splats: None,
+            fluid: None,
             surface: None,
             surface_colour: [60, 130, 215],
             objects: Vec::new(),
@@ -99,6 +106,10 @@ pub struct Renderer {
     surface: GpuMesh,
     occlusion: Occlusion,
     background: Option<Background>,
+    /// Behind the water of a fluid frame drawn whole: the background, drawn for it alone.
+    behind: Option<Background>,
+    /// Made for the first fluid frame.
+    fluid: Option<FluidPipeline>,
     /// What the previous frame's background showed: a background seen twice is cached.
     last_background: Option<BackgroundKey>,
     /// How the last frame was drawn.
@@ -249,6 +260,8 @@ impl Renderer {
             scissor: None,
             cache_background: true,
             background: None,
+            behind: None,
+            fluid: None,
             last_background: None,
             last_plan: Plan::Whole,
             gpu,
@@ -356,8 +369,21 @@ impl Renderer {
         let proj = frame
             .camera
             .projection(self.width as f32 / self.height as f32);
-        let radius = self.upload_splats(frame.splats.as_ref(), view, proj, frame.camera.near)?;
-        if let Some(surface) = frame.surface {
+        let fluid = frame.fluid.filter(|_| frame.splats.is_some());
+        let split;
+        let splats = match (fluid, frame.splats) {
+            (Some(look), Some(s)) => {
+                split = self.upload_fluid(&look, &s)?;
+                Some(Splats {
+                    positions: &split,
+                    radius: s.radius,
+                    colouring: Colouring::Uniform(WATER),
+                })
+            }
+            _ => frame.splats,
+        };
+        let radius = self.upload_splats(splats.as_ref(), view, proj, frame.camera.near)?;
+        if let Some(surface) = frame.surface.filter(|_| fluid.is_none()) {
             self.surface
                 .upload(&self.gpu.device, &self.gpu.queue, surface)?;
         }
@@ -368,36 +394,67 @@ impl Renderer {
         let target = target.unwrap_or(&self.colour).clone();
         let plan = self.plan(frame, &target);
         self.last_plan = plan;
+        if fluid.is_some() && plan == Plan::Whole {
+            self.make_behind(target.format());
+        }
         let target_view = target.create_view(&wgpu::TextureViewDescriptor {
             format: Some(self.format),
             ..Default::default()
         });
-        let draws = mesh_draws(&self.uploaded, &self.surface, frame);
+        let draws = mesh_draws(&self.uploaded, &self.surface, frame, fluid.is_none());
         self.meshes
             .prepare(&self.gpu.device, &self.gpu.queue, &draws);
         let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
         let clear = frame.background;
-        match (plan, &self.background) {
-            (Plan::Recache | Plan::OverCache, Some(cache)) => {
+        let cached = match plan {
+            Plan::Whole => None,
+            Plan::Recache | Plan::OverCache => self.background.as_ref(),
+        };
+        match (cached, fluid) {
+            (Some(cache), look) => {
                 if plan == Plan::Recache {
-                    let mut pass = self.begin_pass(&mut encoder, &cache.view, Some(clear));
-                    self.meshes.draw_solid(&mut pass, &draws, Part::Background);
-                    self.meshes.draw_glass(&mut pass, &draws);
+                    self.draw_background(&mut encoder, &cache.view, clear, &draws);
                 }
-                let extent = target.size();
-                encoder.copy_texture_to_texture(
-                    cache.texture.as_image_copy(),
-                    target.as_image_copy(),
-                    extent,
-                );
-                let mut pass = self.begin_pass(&mut encoder, &target_view, None);
-                pass.set_stencil_reference(FLUID_STENCIL);
-                self.meshes.draw_depth(&mut pass, &draws);
-                self.meshes.draw_solid(&mut pass, &draws, Part::Fluid);
-                self.splats.draw(&mut pass);
-                self.meshes.draw_glass(&mut pass, &draws);
+                copy(&mut encoder, &cache.texture, &target);
+                match look {
+                    Some(look) => self.encode_fluid(
+                        &mut encoder,
+                        &look,
+                        cache,
+                        &target_view,
+                        &draws,
+                        frame,
+                        proj,
+                    ),
+                    None => {
+                        let mut pass = self.begin_pass(&mut encoder, &target_view, None);
+                        pass.set_stencil_reference(FLUID_STENCIL);
+                        self.meshes.draw_depth(&mut pass, &draws);
+                        self.meshes.draw_solid(&mut pass, &draws, Part::Fluid);
+                        self.splats.draw(&mut pass);
+                        self.meshes.draw_glass(&mut pass, &draws);
+                    }
+                }
             }
-            _ => {
+            (None, Some(look)) => {
+                let behind = self.behind.as_ref().expect("made above");
+                self.draw_background(&mut encoder, &behind.view, clear, &draws);
+                if target.usage().contains(wgpu::TextureUsages::COPY_DST) {
+                    copy(&mut encoder, &behind.texture, &target);
+                } else {
+                    self.draw_background(&mut encoder, &target_view, clear, &draws);
+                }
+                self.encode_fluid(
+                    &mut encoder,
+                    &look,
+                    behind,
+                    &target_view,
+                    &draws,
+                    frame,
+                    proj,
+                );
+            }
+            (None, None) => {
                 let mut pass = self.begin_pass(&mut encoder, &target_view, Some(clear));
                 self.meshes.draw_solid(&mut pass, &draws, Part::All);
                 self.splats.draw(&mut pass);
@@ -405,6 +462,119 @@ impl Renderer {
             }
         }
         Ok(encoder)
+    }
+
+    /// The still part of a frame (the colliders and the glass over the background colour).
+    fn draw_background(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        into: &wgpu::TextureView,
+        clear: [u8; 3],
+        draws: &[MeshDraw<'_>],
+    ) {
+        let mut pass = self.begin_pass(encoder, into, Some(clear));
+        self.meshes.draw_solid(&mut pass, draws, Part::Background);
+        self.meshes.draw_glass(&mut pass, draws);
+    }
+
+    /// Records the water's passes over `behind` (already copied into the target).
+    #[allow(clippy::too_many_arguments)]
+    fn encode_fluid(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        look: &FluidLook,
+        behind: &Background,
+        target: &wgpu::TextureView,
+        draws: &[MeshDraw<'_>],
+        frame: &Frame<'_>,
+        proj: Mat4,
+    ) {
+        let Some(fluid) = &self.fluid else {
+            return;
+        };
+        let [r, g, b, _] = linear([
+            frame.background[0],
+            frame.background[1],
+            frame.background[2],
+            255,
+        ]);
+        let fluid_frame = FluidFrame {
+            look,
+            globals: &self.globals_group,
+            draws,
+            behind: &behind.view,
+            target,
+            depth: &self.depth_view,
+            scissor: self.scissor,
+            radius: frame.splats.as_ref().map_or(0.0, |s| s.radius),
+            focal_y: proj.y_axis.y,
+            sky: [r, g, b],
+        };
+        fluid.encode(
+            &self.gpu.device,
+            &self.gpu.queue,
+            encoder,
+            &fluid_frame,
+            &self.splats,
+            &self.meshes,
+        );
+    }
+
+    /// Makes the fluid's pipelines on the first fluid frame, finds the spray, uploads it and the
+    /// water's blobs for the thickness, and returns the water's particles (for the depth).
+    fn upload_fluid(&mut self, look: &FluidLook, splats: &Splats<'_>) -> Result<Vec<Vec3>> {
+        check_splats(splats)?;
+        splats.colouring.colours(splats.positions.len())?;
+        let positions = splats.positions;
+        if self.fluid.is_none() {
+            let layout = globals_layout(&self.gpu.device);
+            self.fluid = Some(FluidPipeline::new(
+                &self.gpu.device,
+                &layout,
+                &self.meshes,
+                self.gpu.early_depth_test(),
+                self.format,
+                (self.width, self.height),
+            ));
+        }
+        let Split { spray, blobs } = split(positions, splats.radius, look.spray_neighbours);
+        let part = |is_spray: bool| -> Vec<Vec3> {
+            positions
+                .iter()
+                .zip(&spray)
+                .filter(|&(_, &s)| s == is_spray)
+                .map(|(p, _)| *p)
+                .collect()
+        };
+        let (water, drops) = (part(false), part(true));
+        let [r, g, b] = WATER;
+        let colour = u32::from_le_bytes([r, g, b, 255]);
+        let words = |points: &[Vec3], colour: u32| -> Vec<u32> {
+            points
+                .par_iter()
+                .flat_map_iter(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits(), colour])
+                .collect()
+        };
+        let fluid = self.fluid.as_mut().expect("made above");
+        let blobs: Vec<u32> = blobs.iter().flatten().map(|v| v.to_bits()).collect();
+        fluid.upload(
+            &self.gpu.device,
+            &self.gpu.queue,
+            &blobs,
+            &words(&drops, colour),
+        )?;
+        Ok(water)
+    }
+
+    /// Makes (or remakes, for another format) the image behind the water of a frame drawn whole.
+    fn make_behind(&mut self, format: wgpu::TextureFormat) {
+        if self
+            .behind
+            .as_ref()
+            .is_none_or(|b| b.texture.format() != format)
+        {
+            self.behind = Some(self.new_background(format));
+        }
     }
 
     fn validate(&self, frame: &Frame<'_>) -> Result<()> {
@@ -424,6 +594,9 @@ impl Renderer {
                 "renderer: light must be a finite non-zero direction, got {}",
                 self.light
             )));
+        }
+        if let Some(look) = &frame.fluid {
+            look.validate()?;
         }
         if let Some(o) = frame.objects.iter().find(|o| o.mesh.renderer != self.id) {
             return Err(invalid(format!(
@@ -479,7 +652,9 @@ impl Renderer {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &view_formats,
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
@@ -506,21 +681,7 @@ impl Renderer {
             self.splats.upload(&self.gpu.device, &self.gpu.queue, &[])?;
             return Ok(0.0);
         };
-        if !(s.radius.is_finite() && s.radius > 0.0) {
-            return Err(invalid(format!(
-                "splats: radius must be finite and > 0 metres, got {}",
-                s.radius
-            )));
-        }
-        if u32::try_from(s.positions.len()).is_err() {
-            return Err(invalid("splats: at most 2^32 - 1 particles per frame"));
-        }
-        if let Some(i) = s.positions.par_iter().position_first(|p| !p.is_finite()) {
-            return Err(invalid(format!(
-                "splats: position {i} is not finite ({})",
-                s.positions[i]
-            )));
-        }
+        check_splats(s)?;
         let colours = s.colouring.colours(s.positions.len())?;
         let mut order: Vec<(u32, u32)> = s
             .positions
@@ -606,10 +767,12 @@ impl Renderer {
     }
 }
 
+/// The frame's meshes: its objects, and its surface where `with_surface`.
 fn mesh_draws<'m>(
     uploaded: &'m [GpuMesh],
     surface: &'m GpuMesh,
     frame: &Frame<'_>,
+    with_surface: bool,
 ) -> Vec<MeshDraw<'m>> {
     let mut draws: Vec<MeshDraw<'m>> = frame
         .objects
@@ -622,7 +785,7 @@ fn mesh_draws<'m>(
             fluid: false,
         })
         .collect();
-    if frame.surface.is_some() {
+    if frame.surface.is_some() && with_surface {
         let [r, g, b] = frame.surface_colour;
         draws.push(MeshDraw {
             mesh: surface,
@@ -633,6 +796,32 @@ fn mesh_draws<'m>(
         });
     }
     draws
+}
+
+/// Fails on a radius that is not a finite positive length, on more particles than a draw
+/// takes, or on a position that is not finite.
+fn check_splats(s: &Splats<'_>) -> Result<()> {
+    if !(s.radius.is_finite() && s.radius > 0.0) {
+        return Err(invalid(format!(
+            "splats: radius must be finite and > 0 metres, got {}",
+            s.radius
+        )));
+    }
+    if u32::try_from(s.positions.len()).is_err() {
+        return Err(invalid("splats: at most 2^32 - 1 particles per frame"));
+    }
+    if let Some(i) = s.positions.par_iter().position_first(|p| !p.is_finite()) {
+        return Err(invalid(format!(
+            "splats: position {i} is not finite ({})",
+            s.positions[i]
+        )));
+    }
+    Ok(())
+}
+
+/// Copies all of `from` into `to`, both the renderer's size.
+fn copy(encoder: &mut wgpu::CommandEncoder, from: &wgpu::Texture, to: &wgpu::Texture) {
+    encoder.copy_texture_to_texture(from.as_image_copy(), to.as_image_copy(), to.size());
 }
 
 fn target(

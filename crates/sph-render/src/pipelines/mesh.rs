@@ -111,7 +111,13 @@ pub(crate) struct MeshPipeline {
     glass_front: wgpu::RenderPipeline,
     object_layout: wgpu::BindGroupLayout,
     slots: Vec<ObjectSlot>,
+    layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
 }
+
+/// Depth-only pipelines of the opaque and container meshes for passes into another colour
+/// format (the fluid's depth and thickness).
+pub(crate) struct SolidDepth([wgpu::RenderPipeline; 2]);
 
 /// What a pipeline writes.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -177,7 +183,36 @@ impl MeshPipeline {
             }),
             object_layout,
             slots: Vec::new(),
+            layout,
+            module,
         }
+    }
+
+    /// The depth-only pipelines for passes that draw into `format`.
+    pub(crate) fn depth_pipelines(
+        &self,
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+    ) -> SolidDepth {
+        let build = |label, cull| {
+            let look = Look::DepthOnly;
+            let v = Variant { label, cull, look };
+            build_pipeline(device, &self.layout, &self.module, v, format)
+        };
+        SolidDepth([
+            build("mesh opaque depth (fluid)", None),
+            build("mesh container depth (fluid)", Some(wgpu::Face::Front)),
+        ])
+    }
+
+    /// [`MeshPipeline::draw_depth`] with pipelines from [`MeshPipeline::depth_pipelines`].
+    pub(crate) fn draw_depth_with(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        draws: &[MeshDraw<'_>],
+        SolidDepth([opaque, container]): &SolidDepth,
+    ) {
+        self.draw_solids(pass, draws, Part::Background, [opaque, container]);
     }
 
     /// Writes each draw's uniforms into its slot; call before the pass begins.

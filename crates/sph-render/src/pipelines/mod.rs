@@ -1,5 +1,6 @@
 //! The GPU pipelines, each beside its shader, and what they share.
 
+pub(crate) mod fluid;
 pub(crate) mod mesh;
 pub(crate) mod splat;
 

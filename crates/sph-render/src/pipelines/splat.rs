@@ -5,7 +5,7 @@ use crate::error::Result;
 use super::{GrowableBuffer, STENCIL_MARK, depth_stencil, shader};
 
 /// Bytes per instance: position (3 × f32) and colour (RGBA8).
-const INSTANCE_BYTES: u64 = 16;
+pub(crate) const INSTANCE_BYTES: u64 = 16;
 
 pub(crate) struct SplatPipeline {
     pipeline: wgpu::RenderPipeline,
@@ -81,10 +81,19 @@ impl SplatPipeline {
     }
 
     pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.draw_with(pass, &self.pipeline);
+    }
+
+    /// Draws this frame's instances with another pipeline of the same vertex layout.
+    pub(crate) fn draw_with(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        pipeline: &wgpu::RenderPipeline,
+    ) {
         if self.count == 0 {
             return;
         }
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(pipeline);
         pass.set_vertex_buffer(0, self.instances.buffer().slice(..));
         pass.draw(0..4, 0..self.count);
     }
