@@ -8,7 +8,7 @@ use sph_core::simulation::Checkpoint;
 use sph_core::{Diagnostics, Scene, Simulation};
 use sph_render::surface::{SurfaceSettings, reconstruct};
 use sph_render::{
-    Camera, ColliderMeshes, Colouring, Frame, GifWriter, Gpu, Renderer, Splats, WATER,
+    Camera, ColliderMeshes, Colouring, FluidLook, Frame, GifWriter, Gpu, Renderer, Splats, WATER,
 };
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -40,6 +40,8 @@ pub enum RenderMode {
     Splat,
     /// A marching-cubes surface.
     Surface,
+    /// Water: screen-space fluid rendering (smoothed depth, refraction, absorption).
+    Fluid,
     /// No images (no graphics adapter needed).
     None,
 }
@@ -66,7 +68,7 @@ pub struct Settings {
     #[arg(long, default_value_t = 360)]
     pub height: u32,
     /// How frames are drawn.
-    #[arg(long, value_enum, default_value_t = RenderMode::Splat)]
+    #[arg(long, value_enum, default_value_t = RenderMode::Fluid)]
     pub render: RenderMode,
     /// The particles of each frame as files (velocity, density, pressure, id).
     #[arg(long, value_enum, default_value_t = Export::Vtk)]
@@ -268,6 +270,9 @@ impl Painter {
                 radius: sim.resolution().radius,
                 colouring: Colouring::Uniform(WATER),
             });
+            if self.mode == RenderMode::Fluid {
+                frame.fluid = Some(FluidLook::default());
+            }
         }
         let image = self.renderer.render(&frame)?;
         image.save_png(path)?;

@@ -10,8 +10,8 @@ use pyo3::types::PyTuple;
 use sph_core::boundary::Collider;
 use sph_render::surface::{SurfaceSettings, reconstruct};
 use sph_render::{
-    Camera, ColliderMeshes, ColourMap, Colouring, Frame, Gpu, Image, Renderer, Splats,
-    TriangleMesh, ValueRange, WATER, scene_camera,
+    Camera, ColliderMeshes, ColourMap, Colouring, FluidLook, FluidOutput, Frame, Gpu, Image,
+    Renderer, Splats, TriangleMesh, ValueRange, WATER, scene_camera,
 };
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
@@ -65,31 +65,8 @@ fn camera(
     let Some(spec) = spec else {
         return scene_camera(scene.0, scene.1, aspect).or_raise();
     };
-    if !spec.hasattr("keys")? {
-        let kind = spec.get_type().name()?;
-        return Err(argument_error(format!(
-            "camera must be a mapping with eye and target, got {kind}"
-        )));
-    }
-    for key in spec.call_method0("keys")?.try_iter()? {
-        let key = key?;
-        let known = key
-            .extract::<String>()
-            .is_ok_and(|k| CAMERA_FIELDS.contains(&k.as_str()));
-        if !known {
-            return Err(argument_error(format!(
-                "camera has no field {}: use eye, target, up, fov_y, near, far",
-                repr(&key)
-            )));
-        }
-    }
-    let get = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
-        if spec.contains(key)? {
-            Ok(Some(spec.get_item(key)?))
-        } else {
-            Ok(None)
-        }
-    };
+    check_fields(spec, "camera", "with eye and target", &CAMERA_FIELDS)?;
+    let get = |key: &str| field(spec, key);
     let point = |key: &str| -> PyResult<Vec3> {
         let value = get(key)?.ok_or_else(|| argument_error(format!("camera needs {key:?}")))?;
         vec3(&format!("camera[{key:?}]"), &value)
@@ -114,6 +91,96 @@ fn camera(
     }
     cam.validate().or_raise()?;
     Ok(cam)
+}
+
+/// Fails unless `spec` is a mapping whose keys are all among `fields`.
+fn check_fields(spec: &Bound<'_, PyAny>, name: &str, needs: &str, fields: &[&str]) -> PyResult<()> {
+    if !spec.hasattr("keys")? {
+        let kind = spec.get_type().name()?;
+        return Err(argument_error(format!(
+            "{name} must be a mapping {needs}, got {kind}"
+        )));
+    }
+    for key in spec.call_method0("keys")?.try_iter()? {
+        let key = key?;
+        let known = key
+            .extract::<String>()
+            .is_ok_and(|k| fields.contains(&k.as_str()));
+        if !known {
+            return Err(argument_error(format!(
+                "{name} has no field {}: use {}",
+                repr(&key),
+                fields.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn field<'py>(spec: &Bound<'py, PyAny>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    if spec.contains(key)? {
+        Ok(Some(spec.get_item(key)?))
+    } else {
+        Ok(None)
+    }
+}
+
+const FLUID_FIELDS: &[&str] = &[
+    "filter_radius",
+    "filter_range",
+    "iterations",
+    "thickness_scale",
+    "absorption",
+    "refraction",
+    "output",
+];
+
+/// The look a mapping of [`FluidLook`]'s fields describes, the defaults for the rest; checked.
+fn fluid_look(spec: Option<&Bound<'_, PyAny>>) -> PyResult<FluidLook> {
+    let mut look = FluidLook::default();
+    let Some(spec) = spec else {
+        return Ok(look);
+    };
+    check_fields(spec, "fluid", "of look settings", FLUID_FIELDS)?;
+    let wrong = |key: &str, v: &Bound<'_, PyAny>, what: &str| {
+        argument_error(format!("fluid[{key:?}] must be {what}, got {}", repr(v)))
+    };
+    for (key, slot) in [
+        ("filter_radius", &mut look.filter_radius),
+        ("filter_range", &mut look.filter_range),
+        ("thickness_scale", &mut look.thickness_scale),
+        ("refraction", &mut look.refraction),
+    ] {
+        if let Some(v) = field(spec, key)? {
+            *slot = v.extract().map_err(|_| wrong(key, &v, "a number"))?;
+        }
+    }
+    if let Some(v) = field(spec, "iterations")? {
+        look.iterations = v
+            .extract()
+            .map_err(|_| wrong("iterations", &v, "a whole number ≥ 0"))?;
+    }
+    if let Some(v) = field(spec, "absorption")? {
+        look.absorption = v
+            .extract()
+            .map_err(|_| wrong("absorption", &v, "three numbers (r, g, b) per metre"))?;
+    }
+    if let Some(v) = field(spec, "output")? {
+        look.output = match v.extract::<String>().as_deref() {
+            Ok("water") => FluidOutput::Water,
+            Ok("normals") => FluidOutput::Normals,
+            Ok("thickness") => FluidOutput::Thickness,
+            _ => {
+                return Err(wrong(
+                    "output",
+                    &v,
+                    "\"water\", \"normals\" or \"thickness\"",
+                ));
+            }
+        };
+    }
+    look.validate().or_raise()?;
+    Ok(look)
 }
 
 fn range_of(range: Option<&Bound<'_, PyAny>>) -> PyResult<ValueRange> {
@@ -172,6 +239,7 @@ struct Look<'a> {
     colour_map: ColourMap,
     radius: Option<f32>,
     settings: Option<SurfaceSettings>,
+    fluid: Option<FluidLook>,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -184,6 +252,7 @@ fn look<'a>(
     radius: Option<f32>,
     cell_size: Option<f32>,
     iso_level: Option<f32>,
+    fluid: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Look<'a>> {
     if !matches!(colour_by, None | Some("speed" | "density" | "pressure")) {
         return Err(argument_error(format!(
@@ -199,13 +268,21 @@ fn look<'a>(
         ];
         not_for("with colour_by", &given)?;
     }
+    if mode != "fluid" {
+        not_for("to mode=\"fluid\"", &[("fluid", fluid.is_some())])?;
+    }
+    let surface_only = [
+        ("cell_size", cell_size.is_some()),
+        ("iso_level", iso_level.is_some()),
+    ];
     let settings = match mode {
         "splats" => {
-            let given = [
-                ("cell_size", cell_size.is_some()),
-                ("iso_level", iso_level.is_some()),
-            ];
-            not_for("to mode=\"surface\"", &given)?;
+            not_for("to mode=\"surface\"", &surface_only)?;
+            None
+        }
+        "fluid" => {
+            not_for("to mode=\"surface\"", &surface_only)?;
+            not_for("to mode=\"splats\"", &[("colour_by", colour_by.is_some())])?;
             None
         }
         "surface" => {
@@ -222,7 +299,7 @@ fn look<'a>(
         }
         other => {
             return Err(argument_error(format!(
-                "mode {other:?}: use \"splats\" or \"surface\""
+                "mode {other:?}: use \"splats\", \"surface\" or \"fluid\""
             )));
         }
     };
@@ -233,6 +310,7 @@ fn look<'a>(
         colour_map: map,
         radius,
         settings,
+        fluid: (mode == "fluid").then(|| fluid_look(fluid)).transpose()?,
     })
 }
 
@@ -273,16 +351,20 @@ impl PyRenderer {
 
     /// Draws `simulation` and returns the image as a new `(H, W, 4)` uint8 RGBA array.
     ///
-    /// `mode` is "splats" (spheres of `radius` metres, default half the spacing) or "surface"
+    /// `mode` is "splats" (spheres of `radius` metres, default half the spacing), "surface"
     /// (marching cubes with cells of `cell_size` metres, default half the spacing, at
-    /// `iso_level`, a fluid fraction in (0, 1), default 0.5). For splats, `colour_by` is None
+    /// `iso_level`, a fluid fraction in (0, 1), default 0.5) or "fluid" (water: screen-space
+    /// fluid rendering of the splats, its look from the mapping `fluid` with any of
+    /// filter_radius, filter_range (particle radii), iterations, thickness_scale, absorption
+    /// (r, g, b per metre), refraction and output ("water", "normals", "thickness")). For splats, `colour_by` is None
     /// (water blue), "speed", "density" or "pressure", mapped through `colour_map` (viridis,
     /// inferno, cividis, turbo) over `value_range` (lo, hi) in the quantity's SI unit, or the
     /// data's own range when None. `camera` is a mapping with eye and target (m) and
     /// optionally up, fov_y (rad), near and far (m); by default the colliders (or the fluid,
     /// without colliders) are framed. Arguments that do not apply raise `ArgumentError`.
     #[pyo3(signature = (simulation, mode = "splats", colour_by = None, value_range = None,
-        colour_map = None, camera = None, radius = None, cell_size = None, iso_level = None))]
+        colour_map = None, camera = None, radius = None, cell_size = None, iso_level = None,
+        fluid = None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &self,
@@ -296,6 +378,7 @@ impl PyRenderer {
         radius: Option<f32>,
         cell_size: Option<f32>,
         iso_level: Option<f32>,
+        fluid: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let sim = simulation.get().lock()?;
         let spacing = sim.resolution().spacing;
@@ -308,6 +391,7 @@ impl PyRenderer {
             radius,
             cell_size,
             iso_level,
+            fluid,
         )?;
         let mut state = self.lock()?;
         let colliders = &sim.scene().colliders;
@@ -339,7 +423,8 @@ impl PyRenderer {
                 .or_raise()?;
             frame.surface = Some(&surface);
         } else {
-            debug_assert_eq!(look.mode, "splats");
+            debug_assert!(matches!(look.mode, "splats" | "fluid"));
+            frame.fluid = look.fluid;
             frame.splats = Some(Splats {
                 positions: sim.positions(),
                 radius: look.radius.unwrap_or(0.5 * spacing),

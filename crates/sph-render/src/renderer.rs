@@ -36,6 +36,9 @@ pub struct MeshId {
     index: usize,
 }
 
+/// The colour of spray droplets (sRGB): paler than [`WATER`], as a drop of water looks.
+const SPRAY: [u8; 3] = [175, 210, 240];
+
 /// Tells renderers apart, so that a mesh id is never taken for another renderer's mesh.
 static RENDERERS: AtomicU64 = AtomicU64::new(0);
 
@@ -547,7 +550,7 @@ impl Renderer {
                 .collect()
         };
         let (water, drops) = (part(false), part(true));
-        let [r, g, b] = WATER;
+        let [r, g, b] = SPRAY;
         let colour = u32::from_le_bytes([r, g, b, 255]);
         let words = |points: &[Vec3], colour: u32| -> Vec<u32> {
             points

@@ -19,6 +19,8 @@ pub enum RenderMode {
     Splats,
     /// A marching-cubes surface, rebuilt each frame.
     Surface,
+    /// Water: screen-space fluid rendering of the splats (`sph_render::FluidLook`).
+    Fluid,
 }
 
 /// The solvers a person can switch between.
@@ -334,6 +336,7 @@ impl Panel {
             ui.label("draw");
             ui.radio_value(&mut self.mode, RenderMode::Splats, "splats");
             ui.radio_value(&mut self.mode, RenderMode::Surface, "surface");
+            ui.radio_value(&mut self.mode, RenderMode::Fluid, "fluid");
         });
         let before = self.colour;
         ui.horizontal(|ui| {

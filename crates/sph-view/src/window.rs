@@ -783,6 +783,9 @@ impl Live {
                 radius: resolution.radius,
                 colouring,
             });
+            if self.panel.mode == RenderMode::Fluid {
+                frame.fluid = Some(sph_render::FluidLook::default());
+            }
         }
         self.renderer.draw_to(&frame, target)?;
         Ok(())

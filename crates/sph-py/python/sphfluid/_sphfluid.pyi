@@ -119,7 +119,7 @@ class Renderer:
     def render(
         self,
         simulation: Simulation,
-        mode: Literal["splats", "surface"] = "splats",
+        mode: Literal["splats", "surface", "fluid"] = "splats",
         colour_by: Optional[Literal["speed", "density", "pressure"]] = None,
         value_range: Optional[Sequence[float]] = None,
         colour_map: Optional[Literal["viridis", "inferno", "cividis", "turbo"]] = None,
@@ -127,6 +127,7 @@ class Renderer:
         radius: Optional[float] = None,
         cell_size: Optional[float] = None,
         iso_level: Optional[float] = None,
+        fluid: Optional[Mapping[str, Any]] = None,
     ) -> npt.NDArray[np.uint8]: ...
 
 @overload
