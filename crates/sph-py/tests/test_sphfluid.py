@@ -254,7 +254,14 @@ def test_render_returns_an_rgba_image_and_saves_a_png(sim, tmp_path):
     r = sphfluid.Renderer(160, 100)
     assert r.size == (160, 100) and r.adapter
     sim.advance(0.02)
-    for kwargs in [{}, {"colour_by": "speed", "value_range": (0.0, 1.0)}, {"mode": "surface"}]:
+    looks = [
+        {},
+        {"colour_by": "speed", "value_range": (0.0, 1.0)},
+        {"mode": "surface"},
+        {"mode": "fluid"},
+        {"mode": "fluid", "fluid": {"iterations": 1, "absorption": (30, 10, 4), "output": "normals"}},
+    ]
+    for kwargs in looks:
         image = r.render(sim, **kwargs)
         assert image.shape == (100, 160, 4) and image.dtype == np.uint8
         assert len(np.unique(image.reshape(-1, 4), axis=0)) > 10, kwargs
@@ -396,6 +403,16 @@ def test_ctrl_c_stops_advance_between_substeps():
         ({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], "fov_y": "wide"}}, "fov_y"),
         ({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], 5: 1}}, "no field 5"),
         ({"mode": "surface", "iso_level": 1.5}, "iso_level"),
+        ({"fluid": {"iterations": 2}}, "only apply to mode=\"fluid\""),
+        ({"mode": "fluid", "colour_by": "speed"}, "colour_by"),
+        ({"mode": "fluid", "cell_size": 0.01}, "cell_size"),
+        ({"mode": "fluid", "fluid": {"blur": 2}}, "no field 'blur'"),
+        ({"mode": "fluid", "fluid": [1, 2]}, "mapping"),
+        ({"mode": "fluid", "fluid": {"filter_radius": 9.0}}, "filter_radius must be in 0..=8"),
+        ({"mode": "fluid", "fluid": {"iterations": -1}}, "iterations"),
+        ({"mode": "fluid", "fluid": {"absorption": (1, 2)}}, "absorption"),
+        ({"mode": "fluid", "fluid": {"output": "depth"}}, "output"),
+        ({"mode": "fluid", "fluid": {"refraction": "strong"}}, "refraction"),
     ],
 )
 def test_arguments_that_do_not_apply_or_are_malformed_are_refused(sim, kwargs, words):
