@@ -37,6 +37,20 @@ pub struct Settings {
     /// Show frames as fast as they are drawn instead of at the display's refresh.
     #[arg(long)]
     pub no_vsync: bool,
+    /// How the fluid is drawn at first (the panel's "draw" changes it).
+    #[arg(long, value_enum, default_value_t = Draw::Splats)]
+    pub render: Draw,
+}
+
+/// The viewer's ways of drawing the fluid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Draw {
+    /// Shaded spheres.
+    Splats,
+    /// A marching-cubes surface, rebuilt each frame.
+    Surface,
+    /// Water: screen-space fluid rendering.
+    Fluid,
 }
 
 impl Settings {
@@ -52,6 +66,11 @@ impl Settings {
             save_on_exit: self.save_on_exit.clone(),
             output_dir: self.out.clone(),
             vsync: !self.no_vsync,
+            mode: match self.render {
+                Draw::Splats => sph_view::RenderMode::Splats,
+                Draw::Surface => sph_view::RenderMode::Surface,
+                Draw::Fluid => sph_view::RenderMode::Fluid,
+            },
         })
     }
 }

@@ -146,6 +146,30 @@ fn the_window_draws_water_pouring_into_the_glass() {
     );
 }
 
+/// Issue 18: the window draws the fluid look too, from the swapchain: water in the glass,
+/// tinted by its absorption, that grows as the glass fills.
+#[test]
+fn the_window_draws_the_fluid_look() {
+    let x = Display::start();
+    let dir = scratch("fluid");
+    let args = [
+        "pour_glass",
+        "--render",
+        "fluid",
+        "--frames",
+        "60",
+        "--record",
+        "rec",
+    ];
+    let out = x.sphfluid(&args, &dir).output().unwrap();
+    ran(&out);
+    let (before, after) = (
+        water_pixels(&dir.join("rec/frame_00001.png")),
+        water_pixels(&dir.join("rec/frame_00060.png")),
+    );
+    assert!(after > before + 1000, "water pixels {before} → {after}");
+}
+
 fn script(dir: &Path, name: &str, press: Option<bool>) -> PathBuf {
     let mut lines = vec![r#"{"t": 1.5, "event": "move", "x": 800, "y": 400}"#.to_owned()];
     if let Some(shift) = press {

@@ -43,6 +43,7 @@ pub(crate) fn view<'py>(
         save_on_exit,
         output_dir: out.unwrap_or_else(|| PathBuf::from(".")),
         vsync,
+        mode: sph_view::RenderMode::Splats,
     };
     options.validate().or_raise()?;
     sim.get()

@@ -65,6 +65,10 @@ pub enum Colouring<'a> {
 /// The colour of water in the default look, sRGB.
 pub const WATER: [u8; 3] = [40, 110, 200];
 
+/// The colour of spray in the fluid look (sRGB): paler than [`WATER`], as a drop of water
+/// looks against the light.
+pub const SPRAY: [u8; 3] = [175, 210, 240];
+
 impl Colouring<'_> {
     /// One packed RGBA8 colour per particle (`count` of them).
     pub(crate) fn colours(&self, count: usize) -> Result<Vec<u32>> {

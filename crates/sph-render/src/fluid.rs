@@ -51,9 +51,8 @@ pub struct FluidLook {
     pub refraction: f32,
     /// Spray: a particle with fewer than this many others within 4 particle radii (two
     /// spacings) is drawn as a droplet, a shaded sphere, rather than smoothed into the surface
-    /// (0 to 64; 0 draws none as spray). Default 4: water's bulk has about 30 such neighbours,
-    /// its surface about 15, the pour's jet 6 to 10. The count costs 2–5 ms per 100,000
-    /// particles on 2 cores.
+    /// (0 to 64; 0 draws none as spray). Default 4: water at rest has about 30 such neighbours
+    /// (4π/3 · 2³ spacings³), a flat surface about half as many. Each count stops at this many.
     pub spray_neighbours: u32,
     /// What is drawn: the water or a buffer.
     pub output: FluidOutput,

@@ -41,7 +41,7 @@ pub mod trimesh;
 
 pub use camera::Camera;
 pub use colliders::{ColliderMeshes, collider_bounds, collider_mesh, fixed_camera, scene_camera};
-pub use colour::{ColourMap, Colouring, ValueRange, WATER};
+pub use colour::{ColourMap, Colouring, SPRAY, ValueRange, WATER};
 pub use error::{RenderError, Result};
 pub use fluid::{FluidLook, FluidOutput};
 pub use gpu::Gpu;

@@ -1,7 +1,7 @@
 //! The headless renderer: offscreen targets, pipelines and buffers made once, reused each frame.
 
 use crate::camera::Camera;
-use crate::colour::{Colouring, WATER};
+use crate::colour::{Colouring, SPRAY, WATER};
 use crate::error::{Result, invalid};
 use crate::fluid::FluidLook;
 use crate::gpu::Gpu;
@@ -35,9 +35,6 @@ pub struct MeshId {
     renderer: u64,
     index: usize,
 }
-
-/// The colour of spray droplets (sRGB): paler than [`WATER`], as a drop of water looks.
-const SPRAY: [u8; 3] = [175, 210, 240];
 
 /// Tells renderers apart, so that a mesh id is never taken for another renderer's mesh.
 static RENDERERS: AtomicU64 = AtomicU64::new(0);
@@ -492,7 +489,12 @@ impl Renderer {
         frame: &Frame<'_>,
         proj: Mat4,
     ) {
-        let Some(fluid) = &self.fluid else {
+        let (Some(fluid), Some(splats)) = (&self.fluid, &frame.splats) else {
+            return;
+        };
+        let view = frame.camera.view();
+        let size = (self.width, self.height);
+        let Some(bounds) = fluid_bounds(splats, view, proj, size, self.scissor) else {
             return;
         };
         let [r, g, b, _] = linear([
@@ -508,8 +510,8 @@ impl Renderer {
             behind: &behind.view,
             target,
             depth: &self.depth_view,
-            scissor: self.scissor,
-            radius: frame.splats.as_ref().map_or(0.0, |s| s.radius),
+            scissor: Some(bounds),
+            radius: splats.radius,
             focal_y: proj.y_axis.y,
             sky: [r, g, b],
         };
@@ -799,6 +801,49 @@ fn mesh_draws<'m>(
         });
     }
     draws
+}
+
+/// The pixels (x, y, width, height) within `scissor` that the fluid's passes need: those that
+/// spheres four times the splats' radius can cover (the thickness's blobs reach that far), or
+/// the whole image where one reaches the eye's plane; None where none is in view. A frame
+/// that fills a fifth of the image pays for a fifth of its screen-wide passes.
+fn fluid_bounds(
+    splats: &Splats<'_>,
+    view: Mat4,
+    proj: Mat4,
+    (width, height): (u32, u32),
+    scissor: Option<[u32; 4]>,
+) -> Option<[u32; 4]> {
+    let (w, h) = (width as f32, height as f32);
+    let reach = 4.0 * splats.radius;
+    // The projection's scale in pixels per unit of lateral offset over depth, widened by half
+    // for the stretch of a sphere's image off the axis.
+    let scale = 1.5 * (proj.x_axis.x * w).max(proj.y_axis.y * h) / 2.0;
+    let whole = (Vec3::new(0.0, 0.0, 0.0), Vec3::new(w, h, 0.0));
+    let (lo, hi) = splats
+        .positions
+        .par_iter()
+        .map(|p| {
+            let c = view.transform_point3(*p);
+            let front = -c.z - reach;
+            if front <= 0.0 {
+                return whole;
+            }
+            let ndc = proj.project_point3(c);
+            let centre = Vec3::new((ndc.x + 1.0) * 0.5 * w, (1.0 - ndc.y) * 0.5 * h, 0.0);
+            let r = Vec3::new(1.0, 1.0, 0.0) * (reach * scale / front + 1.0);
+            (centre - r, centre + r)
+        })
+        .reduce(
+            || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
+    let [sx, sy, sw, sh] = scissor.unwrap_or([0, 0, width, height]);
+    let x0 = lo.x.max(sx as f32).floor();
+    let y0 = lo.y.max(sy as f32).floor();
+    let x1 = hi.x.min((sx + sw) as f32).ceil();
+    let y1 = hi.y.min((sy + sh) as f32).ceil();
+    (x1 > x0 && y1 > y0).then(|| [x0 as u32, y0 as u32, (x1 - x0) as u32, (y1 - y0) as u32])
 }
 
 /// Fails on a radius that is not a finite positive length, on more particles than a draw

@@ -7,8 +7,8 @@ use common::{TOLERANCE, assert_golden, block};
 use glam::{Mat4, Vec3, Vec4};
 use sph_core::boundary::{Collider, Shape, Side};
 use sph_render::{
-    Camera, ColliderMeshes, Colouring, FluidLook, FluidOutput, Frame, Gpu, Image, Renderer, Splats,
-    WATER,
+    Camera, ColliderMeshes, Colouring, FluidLook, FluidOutput, Frame, Gpu, Image, Renderer, SPRAY,
+    Splats, WATER,
 };
 
 const W: u32 = 320;
@@ -326,7 +326,7 @@ fn an_isolated_droplet_is_drawn_round_and_apart() {
     alone.splats = Some(Splats {
         positions: std::slice::from_ref(&drop),
         radius: R,
-        colouring: Colouring::Uniform(WATER),
+        colouring: Colouring::Uniform(SPRAY),
     });
     let sphere = r.render(&alone).unwrap();
     let background = &sphere.rgba[..4];

@@ -1,6 +1,7 @@
 //! How a viewer window is opened: its size, and the hooks that make it testable without a person.
 
 use crate::error::{Result, ViewError};
+use crate::panel::RenderMode;
 use crate::script::Script;
 use std::path::PathBuf;
 
@@ -27,6 +28,8 @@ pub struct ViewOptions {
     pub output_dir: PathBuf,
     /// Wait for the display's refresh before showing each frame.
     pub vsync: bool,
+    /// How the fluid is drawn at first (the panel changes it).
+    pub mode: RenderMode,
 }
 
 impl Default for ViewOptions {
@@ -42,6 +45,7 @@ impl Default for ViewOptions {
             save_on_exit: None,
             output_dir: PathBuf::from("."),
             vsync: true,
+            mode: RenderMode::Splats,
         }
     }
 }

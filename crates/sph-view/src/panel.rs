@@ -158,10 +158,10 @@ pub(crate) enum Request {
 }
 
 impl Panel {
-    pub fn new(original: Scene) -> Self {
+    pub fn new(original: Scene, mode: RenderMode) -> Self {
         Self {
             help: false,
-            mode: RenderMode::Splats,
+            mode,
             colour: ColourBy::Water,
             emitting: true,
             original,

@@ -285,7 +285,7 @@ impl<'o> App<'o> {
             egui_renderer,
             orbit: Orbit::from_camera(&camera),
             controls: Controls::default(),
-            panel: Panel::new(scene),
+            panel: Panel::new(scene, self.options.mode),
             stats,
             shift: false,
             ctrl: false,
