@@ -843,7 +843,7 @@ fn fluid_bounds(
     let y0 = lo.y.max(sy as f32).floor();
     let x1 = hi.x.min((sx + sw) as f32).ceil();
     let y1 = hi.y.min((sy + sh) as f32).ceil();
-    (x1 > x0 && y1 > y0).then(|| [x0 as u32, y0 as u32, (x1 - x0) as u32, (y1 - y0) as u32])
+    (x1 > x0 && y1 > y0).then_some([x0 as u32, y0 as u32, (x1 - x0) as u32, (y1 - y0) as u32])
 }
 
 /// Fails on a radius that is not a finite positive length, on more particles than a draw
