@@ -38,15 +38,16 @@ pub struct Settings {
     #[arg(long)]
     pub no_vsync: bool,
     /// How the fluid is drawn at first (the panel's "draw" changes it).
-    #[arg(long, value_enum, default_value_t = Draw::Splats)]
+    #[arg(long, value_enum, default_value_t = Draw::Splat)]
     pub render: Draw,
 }
 
-/// The viewer's ways of drawing the fluid.
+/// The viewer's ways of drawing the fluid, named as `sphfluid run --render` names them (the
+/// viewer starts with splats: they leave the simulation more of the machine).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Draw {
     /// Shaded spheres.
-    Splats,
+    Splat,
     /// A marching-cubes surface, rebuilt each frame.
     Surface,
     /// Water: screen-space fluid rendering.
@@ -67,7 +68,7 @@ impl Settings {
             output_dir: self.out.clone(),
             vsync: !self.no_vsync,
             mode: match self.render {
-                Draw::Splats => sph_view::RenderMode::Splats,
+                Draw::Splat => sph_view::RenderMode::Splats,
                 Draw::Surface => sph_view::RenderMode::Surface,
                 Draw::Fluid => sph_view::RenderMode::Fluid,
             },

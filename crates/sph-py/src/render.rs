@@ -132,6 +132,7 @@ const FLUID_FIELDS: &[&str] = &[
     "thickness_scale",
     "absorption",
     "refraction",
+    "spray_neighbours",
     "output",
 ];
 
@@ -155,10 +156,15 @@ fn fluid_look(spec: Option<&Bound<'_, PyAny>>) -> PyResult<FluidLook> {
             *slot = v.extract().map_err(|_| wrong(key, &v, "a number"))?;
         }
     }
-    if let Some(v) = field(spec, "iterations")? {
-        look.iterations = v
-            .extract()
-            .map_err(|_| wrong("iterations", &v, "a whole number ≥ 0"))?;
+    for (key, slot) in [
+        ("iterations", &mut look.iterations),
+        ("spray_neighbours", &mut look.spray_neighbours),
+    ] {
+        if let Some(v) = field(spec, key)? {
+            *slot = v
+                .extract()
+                .map_err(|_| wrong(key, &v, "a whole number ≥ 0"))?;
+        }
     }
     if let Some(v) = field(spec, "absorption")? {
         look.absorption = v
@@ -204,8 +210,9 @@ fn not_for(what: &str, given: &[(&str, bool)]) -> PyResult<()> {
     if names.is_empty() {
         return Ok(());
     }
+    let verb = if names.len() == 1 { "applies" } else { "apply" };
     Err(argument_error(format!(
-        "{} only apply {what}",
+        "{} only {verb} {what}",
         names.join(", ")
     )))
 }
@@ -282,7 +289,12 @@ fn look<'a>(
         }
         "fluid" => {
             not_for("to mode=\"surface\"", &surface_only)?;
-            not_for("to mode=\"splats\"", &[("colour_by", colour_by.is_some())])?;
+            // The look's filter, spray and blobs are sized by the radius as half the spacing.
+            let splats_only = [
+                ("colour_by", colour_by.is_some()),
+                ("radius", radius.is_some()),
+            ];
+            not_for("to mode=\"splats\"", &splats_only)?;
             None
         }
         "surface" => {
@@ -356,7 +368,8 @@ impl PyRenderer {
     /// `iso_level`, a fluid fraction in (0, 1), default 0.5) or "fluid" (water: screen-space
     /// fluid rendering of the splats, its look from the mapping `fluid` with any of
     /// filter_radius, filter_range (particle radii), iterations, thickness_scale, absorption
-    /// (r, g, b per metre), refraction and output ("water", "normals", "thickness")). For splats, `colour_by` is None
+    /// (r, g, b per metre), refraction, spray_neighbours and output ("water", "normals",
+    /// "thickness"); the spheres are half the spacing). For splats, `colour_by` is None
     /// (water blue), "speed", "density" or "pressure", mapped through `colour_map` (viridis,
     /// inferno, cividis, turbo) over `value_range` (lo, hi) in the quantity's SI unit, or the
     /// data's own range when None. `camera` is a mapping with eye and target (m) and

@@ -260,6 +260,7 @@ def test_render_returns_an_rgba_image_and_saves_a_png(sim, tmp_path):
         {"mode": "surface"},
         {"mode": "fluid"},
         {"mode": "fluid", "fluid": {"iterations": 1, "absorption": (30, 10, 4), "output": "normals"}},
+        {"mode": "fluid", "fluid": {"spray_neighbours": 0, "output": "thickness"}},
     ]
     for kwargs in looks:
         image = r.render(sim, **kwargs)
@@ -398,12 +399,12 @@ def test_ctrl_c_stops_advance_between_substeps():
     [
         ({"radius": 0.01, "mode": "surface"}, "radius"),
         ({"iso_level": 0.3}, "iso_level"),
-        ({"colour_map": "turbo"}, "colour_map only apply with colour_by"),
+        ({"colour_map": "turbo"}, "colour_map only applies with colour_by"),
         ({"camera": [1, 2, 3]}, "mapping"),
         ({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], "fov_y": "wide"}}, "fov_y"),
         ({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], 5: 1}}, "no field 5"),
         ({"mode": "surface", "iso_level": 1.5}, "iso_level"),
-        ({"fluid": {"iterations": 2}}, "only apply to mode=\"fluid\""),
+        ({"fluid": {"iterations": 2}}, "fluid only applies to mode=\"fluid\""),
         ({"mode": "fluid", "colour_by": "speed"}, "colour_by"),
         ({"mode": "fluid", "cell_size": 0.01}, "cell_size"),
         ({"mode": "fluid", "fluid": {"blur": 2}}, "no field 'blur'"),
@@ -413,6 +414,8 @@ def test_ctrl_c_stops_advance_between_substeps():
         ({"mode": "fluid", "fluid": {"absorption": (1, 2)}}, "absorption"),
         ({"mode": "fluid", "fluid": {"output": "depth"}}, "output"),
         ({"mode": "fluid", "fluid": {"refraction": "strong"}}, "refraction"),
+        ({"mode": "fluid", "fluid": {"spray_neighbours": 65}}, "spray_neighbours"),
+        ({"mode": "fluid", "radius": 0.01}, "radius only applies to mode=\"splats\""),
     ],
 )
 def test_arguments_that_do_not_apply_or_are_malformed_are_refused(sim, kwargs, words):

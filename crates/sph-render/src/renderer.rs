@@ -141,6 +141,8 @@ struct BackgroundKey {
     scissor: Option<[u32; 4]>,
     format: wgpu::TextureFormat,
     objects: Vec<(MeshId, Mat4, [u8; 4], MeshStyle)>,
+    /// Drawn for the fluid look, with the image behind the water too.
+    fluid: bool,
 }
 
 impl BackgroundKey {
@@ -161,6 +163,7 @@ impl BackgroundKey {
                 .iter()
                 .map(|o| (o.mesh, o.pose, o.colour, o.style))
                 .collect(),
+            fluid: frame.fluid.is_some() && frame.splats.is_some(),
         }
     }
 }
@@ -169,6 +172,10 @@ impl BackgroundKey {
 struct Background {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
+    /// The same without the glass's front faces: what the fluid look refracts (the front
+    /// faces are drawn over the water afterwards, once), and its image.
+    behind_water: wgpu::TextureView,
+    _behind_water_image: wgpu::Texture,
     shows: Option<BackgroundKey>,
 }
 
@@ -413,7 +420,7 @@ impl Renderer {
         match (cached, fluid) {
             (Some(cache), look) => {
                 if plan == Plan::Recache {
-                    self.draw_background(&mut encoder, &cache.view, clear, &draws);
+                    self.draw_background(&mut encoder, cache, clear, &draws, fluid.is_some());
                 }
                 copy(&mut encoder, &cache.texture, &target);
                 match look {
@@ -438,11 +445,11 @@ impl Renderer {
             }
             (None, Some(look)) => {
                 let behind = self.behind.as_ref().expect("made above");
-                self.draw_background(&mut encoder, &behind.view, clear, &draws);
+                self.draw_background(&mut encoder, behind, clear, &draws, true);
                 if target.usage().contains(wgpu::TextureUsages::COPY_DST) {
                     copy(&mut encoder, &behind.texture, &target);
                 } else {
-                    self.draw_background(&mut encoder, &target_view, clear, &draws);
+                    self.draw_still(&mut encoder, &target_view, clear, &draws, true);
                 }
                 self.encode_fluid(
                     &mut encoder,
@@ -464,17 +471,39 @@ impl Renderer {
         Ok(encoder)
     }
 
-    /// The still part of a frame (the colliders and the glass over the background colour).
+    /// The still part of a frame into `background`, and for the fluid look the same without
+    /// the glass's front faces.
     fn draw_background(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        background: &Background,
+        clear: [u8; 3],
+        draws: &[MeshDraw<'_>],
+        fluid: bool,
+    ) {
+        self.draw_still(encoder, &background.view, clear, draws, true);
+        if fluid {
+            self.draw_still(encoder, &background.behind_water, clear, draws, false);
+        }
+    }
+
+    /// The colliders over the background colour, and the glass (its front faces too where
+    /// `front`).
+    fn draw_still(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         into: &wgpu::TextureView,
         clear: [u8; 3],
         draws: &[MeshDraw<'_>],
+        front: bool,
     ) {
         let mut pass = self.begin_pass(encoder, into, Some(clear));
         self.meshes.draw_solid(&mut pass, draws, Part::Background);
-        self.meshes.draw_glass(&mut pass, draws);
+        if front {
+            self.meshes.draw_glass(&mut pass, draws);
+        } else {
+            self.meshes.draw_glass_back(&mut pass, draws);
+        }
     }
 
     /// Records the water's passes over `behind` (already copied into the target).
@@ -507,7 +536,7 @@ impl Renderer {
             look,
             globals: &self.globals_group,
             draws,
-            behind: &behind.view,
+            behind: &behind.behind_water,
             target,
             depth: &self.depth_view,
             scissor: Some(bounds),
@@ -642,6 +671,18 @@ impl Renderer {
     }
 
     fn new_background(&self, format: wgpu::TextureFormat) -> Background {
+        let (texture, view) = self.background_image(format);
+        let (behind_water_image, behind_water) = self.background_image(format);
+        Background {
+            texture,
+            view,
+            behind_water,
+            _behind_water_image: behind_water_image,
+            shows: None,
+        }
+    }
+
+    fn background_image(&self, format: wgpu::TextureFormat) -> (wgpu::Texture, wgpu::TextureView) {
         let view_formats: Vec<wgpu::TextureFormat> = (format != self.format)
             .then_some(self.format)
             .into_iter()
@@ -666,11 +707,7 @@ impl Renderer {
             format: Some(self.format),
             ..Default::default()
         });
-        Background {
-            texture,
-            view,
-            shows: None,
-        }
+        (texture, view)
     }
 
     /// Sorts the splats front to back (so the early depth test rejects hidden ones) and uploads
@@ -816,9 +853,8 @@ fn fluid_bounds(
 ) -> Option<[u32; 4]> {
     let (w, h) = (width as f32, height as f32);
     let reach = 4.0 * splats.radius;
-    // The projection's scale in pixels per unit of lateral offset over depth, widened by half
-    // for the stretch of a sphere's image off the axis.
-    let scale = 1.5 * (proj.x_axis.x * w).max(proj.y_axis.y * h) / 2.0;
+    // The projection's scale in pixels per unit of lateral offset over depth.
+    let scale = (proj.x_axis.x * w).max(proj.y_axis.y * h) / 2.0;
     let whole = (Vec3::new(0.0, 0.0, 0.0), Vec3::new(w, h, 0.0));
     let (lo, hi) = splats
         .positions
@@ -831,7 +867,10 @@ fn fluid_bounds(
             }
             let ndc = proj.project_point3(c);
             let centre = Vec3::new((ndc.x + 1.0) * 0.5 * w, (1.0 - ndc.y) * 0.5 * h, 0.0);
-            let r = Vec3::new(1.0, 1.0, 0.0) * (reach * scale / front + 1.0);
+            // A small sphere θ off the axis is (r·f/depth)/cos θ across along the radius; this
+            // takes 1/cos²θ = (|c|/depth)², a margin for rounding and for spheres near the eye.
+            let stretch = (c.length_squared() / (c.z * c.z)).max(1.0);
+            let r = Vec3::new(1.0, 1.0, 0.0) * (reach * scale * stretch / front + 1.0);
             (centre - r, centre + r)
         })
         .reduce(

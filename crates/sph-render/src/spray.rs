@@ -20,29 +20,63 @@ pub(crate) struct Split {
 /// and the water's blobs. The same positions give the same split whatever the thread count.
 pub(crate) fn split(positions: &[Vec3], radius: f32, fewest: u32) -> Split {
     let reach = 4.0 * radius;
-    let cells = sorted_cells(positions, reach);
+    let grid = Grid::over(positions, reach);
+    let cells = sorted_cells(positions, &grid);
     let spray = if fewest == 0 {
         vec![false; positions.len()]
     } else {
-        isolated(positions, &cells, reach, fewest)
+        isolated(positions, &cells, &grid, reach, fewest)
     };
     let blobs = blobs(positions, &cells, &spray, radius);
     Split { spray, blobs }
 }
 
-/// Each particle's cell of side `reach` and its index, sorted by cell then index.
-fn sorted_cells(positions: &[Vec3], reach: f32) -> Vec<(IVec3, u32)> {
+/// Cells of side at least `reach`, on a lattice fixed in space (so that water moving through
+/// it keeps its blobs from frame to frame), counted from the cell of the particles' lowest
+/// corner, and never so small that their coordinates pass 2²⁰ (a tiny radius over a wide scene
+/// would otherwise put every particle in one saturated cell, and the count would take every
+/// pair).
+struct Grid {
+    origin: Vec3,
+    side: f32,
+}
+
+impl Grid {
+    fn over(positions: &[Vec3], reach: f32) -> Self {
+        let (lo, hi) = positions
+            .par_iter()
+            .fold_with(
+                (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                |(lo, hi), &p| (lo.min(p), hi.max(p)),
+            )
+            .reduce(
+                || (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
+            );
+        let extent = (hi - lo).max_element().max(0.0);
+        let side = reach.max(extent / (1 << 20) as f32);
+        let origin = if lo.is_finite() {
+            (lo / side).floor() * side
+        } else {
+            Vec3::ZERO
+        };
+        Self { origin, side }
+    }
+
+    fn cell_of(&self, p: Vec3) -> IVec3 {
+        ((p - self.origin) / self.side).floor().as_ivec3()
+    }
+}
+
+/// Each particle's cell and its index, sorted by cell then index.
+fn sorted_cells(positions: &[Vec3], grid: &Grid) -> Vec<(IVec3, u32)> {
     let mut cells: Vec<(IVec3, u32)> = positions
         .par_iter()
         .enumerate()
-        .map(|(i, &p)| (cell_of(p, reach), i as u32))
+        .map(|(i, &p)| (grid.cell_of(p), i as u32))
         .collect();
     cells.par_sort_unstable_by_key(|&(c, i)| (c.to_array(), i));
     cells
-}
-
-fn cell_of(p: Vec3, reach: f32) -> IVec3 {
-    (p / reach).floor().as_ivec3()
 }
 
 /// One blob per cell of the particles that are not spray: at their centroid, of their volume.
@@ -64,8 +98,14 @@ fn blobs(positions: &[Vec3], cells: &[(IVec3, u32)], spray: &[bool], radius: f32
 
 /// Whether each particle has fewer than `fewest` others within `reach` metres, each count
 /// stopping as soon as it reaches `fewest` (so the bulk costs a few distance tests).
-fn isolated(positions: &[Vec3], cells: &[(IVec3, u32)], reach: f32, fewest: u32) -> Vec<bool> {
-    let cell = |p: Vec3| cell_of(p, reach);
+fn isolated(
+    positions: &[Vec3],
+    cells: &[(IVec3, u32)],
+    grid: &Grid,
+    reach: f32,
+    fewest: u32,
+) -> Vec<bool> {
+    let cell = |p: Vec3| grid.cell_of(p);
     let reach_squared = reach * reach;
     positions
         .par_iter()
@@ -145,6 +185,27 @@ mod tests {
             split(&positions, 0.005, 0).spray,
             vec![false; positions.len()]
         );
+    }
+
+    /// A radius far below the scene's size (10⁻¹² m over a metre) keeps its cells' coordinates
+    /// within 2²⁰, where they had saturated at i32's end and put every particle in one cell
+    /// (40,000 particles took 2.7 s to count, every pair against every other).
+    #[test]
+    fn cells_stay_small_whatever_the_radius() {
+        let positions: Vec<Vec3> = (0..1000)
+            .map(|k| Vec3::new((k % 10) as f32, (k / 10 % 10) as f32, (k / 100) as f32) * 0.1)
+            .collect();
+        let grid = Grid::over(&positions, 4e-12);
+        let cells: Vec<IVec3> = positions.iter().map(|&p| grid.cell_of(p)).collect();
+        assert!(
+            cells
+                .iter()
+                .all(|c| c.min_element() >= 0 && c.max_element() <= 1 << 20)
+        );
+        let distinct: std::collections::BTreeSet<[i32; 3]> =
+            cells.iter().map(|c| c.to_array()).collect();
+        assert_eq!(distinct.len(), 1000, "each particle in a cell of its own");
+        assert!(split(&positions, 1e-12, 1).spray.iter().all(|&s| s));
     }
 
     /// The blobs hold the water's volume and centre of mass, and none of the spray's.

@@ -581,3 +581,42 @@ fn bad_looks_are_refused_and_the_renderer_still_draws() {
         .unwrap();
     assert_eq!(good.rgba, again.rgba, "the renderer draws as before");
 }
+
+/// The water covers exactly the pixels its spheres do, at 40° and at a 172° field of view,
+/// reaching the image's sides (the passes work within the water's bounds on screen, which must
+/// not cut it).
+#[test]
+fn the_water_covers_what_its_spheres_cover_even_at_a_wide_angle() {
+    let mut r = renderer();
+    let positions = slab(40, 0.0, (0.0, 0.0));
+    for fov_y in [0.7f32, 3.0] {
+        let cam = Camera {
+            fov_y,
+            ..camera(Vec3::new(0.0023, 0.04, 0.04), Vec3::ZERO, Vec3::Y)
+        };
+        let water = r
+            .render(&water_frame(cam, &positions, FluidOutput::Normals))
+            .unwrap();
+        let mut spheres = Frame::new(cam);
+        spheres.splats = Some(Splats {
+            positions: &positions,
+            radius: R,
+            colouring: Colouring::Uniform(WATER),
+        });
+        let spheres = r.render(&spheres).unwrap();
+        let covered = |image: &Image| -> Vec<bool> {
+            image.rgba.chunks(4).map(|p| p[..3] != BACKGROUND).collect()
+        };
+        let (a, b) = (covered(&water), covered(&spheres));
+        let differing = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        let shown = b.iter().filter(|&&x| x).count();
+        assert!(
+            shown > 10_000,
+            "fov {fov_y}: the slab fills the view ({shown} pixels)"
+        );
+        assert_eq!(
+            differing, 0,
+            "fov {fov_y}: {differing} pixels differ in coverage"
+        );
+    }
+}

@@ -289,7 +289,21 @@ impl MeshPipeline {
 
     /// Draws the glass meshes, back faces then front faces (after everything opaque).
     pub(crate) fn draw_glass(&self, pass: &mut wgpu::RenderPass<'_>, draws: &[MeshDraw<'_>]) {
-        for pipeline in [&self.glass_back, &self.glass_front] {
+        self.draw_glass_faces(pass, draws, &[&self.glass_back, &self.glass_front]);
+    }
+
+    /// Draws the glass meshes' back faces only: what water inside a glass is seen against.
+    pub(crate) fn draw_glass_back(&self, pass: &mut wgpu::RenderPass<'_>, draws: &[MeshDraw<'_>]) {
+        self.draw_glass_faces(pass, draws, &[&self.glass_back]);
+    }
+
+    fn draw_glass_faces(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        draws: &[MeshDraw<'_>],
+        pipelines: &[&wgpu::RenderPipeline],
+    ) {
+        for &pipeline in pipelines {
             for (i, draw) in draws.iter().enumerate() {
                 if draw.style == MeshStyle::Glass {
                     self.draw_one(pass, pipeline, i, draw);
