@@ -146,8 +146,11 @@ fn the_window_draws_water_pouring_into_the_glass() {
     );
 }
 
-/// Issue 18: the window draws the fluid look too, from the swapchain: water in the glass,
-/// tinted by its absorption, that grows as the glass fills.
+/// Issue 18: the window draws the fluid look too, from the swapchain: water tinted by its
+/// absorption fills the glass where the first frame showed it empty, and it is smooth, not
+/// beads. Measured on one run each: 59,819 pixels turned water-tinted, neighbours among them
+/// differing by 2.1 (the sum of the channels' 8-bit steps, on average); splats give 10.4. (The
+/// look's water is pale, so the splats' test of strong blue counts few of its pixels.)
 #[test]
 fn the_window_draws_the_fluid_look() {
     let x = Display::start();
@@ -160,14 +163,45 @@ fn the_window_draws_the_fluid_look() {
         "60",
         "--record",
         "rec",
+        "--stats",
+        "stats.jsonl",
     ];
     let out = x.sphfluid(&args, &dir).output().unwrap();
     ran(&out);
-    let (before, after) = (
-        water_pixels(&dir.join("rec/frame_00001.png")),
-        water_pixels(&dir.join("rec/frame_00060.png")),
+    let load = |n: u32| sph_render::Image::load_png(&dir.join(format!("rec/frame_{n:05}.png")));
+    let (first, last) = (load(1).unwrap(), load(60).unwrap());
+    fn pixel(image: &sph_render::Image, i: usize) -> &[u8] {
+        &image.rgba[4 * i..4 * i + 3]
+    }
+    let tinted = |i: usize| {
+        let (p, q) = (pixel(&first, i), pixel(&last, i));
+        let changed = (0..3).any(|c| p[c].abs_diff(q[c]) >= 20);
+        changed && i32::from(q[2]) >= i32::from(q[0]) + 30
+    };
+    let width = last.width as usize;
+    let count = (0..width * last.height as usize)
+        .filter(|&i| tinted(i))
+        .count();
+    let steps: Vec<u32> = (0..width * last.height as usize - 1)
+        .filter(|&i| (i + 1) % width != 0 && tinted(i) && tinted(i + 1))
+        .map(|i| {
+            let (p, q) = (pixel(&last, i), pixel(&last, i + 1));
+            (0..3).map(|c| u32::from(p[c].abs_diff(q[c]))).sum()
+        })
+        .collect();
+    let roughness = steps.iter().sum::<u32>() as f64 / steps.len().max(1) as f64;
+    let t = frames(&dir.join("stats.jsonl")).last().unwrap()["sim_time"]
+        .as_f64()
+        .unwrap();
+    assert!(t > 0.5, "the simulation advanced only to {t} s");
+    assert!(
+        count > 5000,
+        "{count} pixels turned water-tinted by t = {t:.2} s"
     );
-    assert!(after > before + 1000, "water pixels {before} → {after}");
+    assert!(
+        roughness < 5.0,
+        "neighbouring water pixels differ by {roughness:.1}"
+    );
 }
 
 fn script(dir: &Path, name: &str, press: Option<bool>) -> PathBuf {
