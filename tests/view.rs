@@ -55,6 +55,12 @@ impl Display {
         c
     }
 
+    /// The viewer's window, once it is mapped: its X id.
+    fn window(&self) -> String {
+        let found = self.xdotool(&["search", "--sync", "--name", "sphfluid"]);
+        found.lines().next().unwrap().to_owned()
+    }
+
     fn xdotool(&self, args: &[&str]) -> String {
         let out = Command::new("xdotool")
             .args(args)
@@ -349,8 +355,7 @@ fn a_window_resized_past_the_largest_texture_draws_on() {
         .spawn()
         .unwrap();
     let stats = dir.join("stats.jsonl");
-    let window = x.xdotool(&["search", "--sync", "--name", "sphfluid"]);
-    let window = window.lines().next().unwrap().to_owned();
+    let window = x.window();
     wait_for(&stats, 0.3);
     x.xdotool(&["windowsize", &window, "16385", "64"]);
     std::thread::sleep(Duration::from_millis(500));
@@ -397,8 +402,7 @@ fn a_real_pointer_pulls_and_a_bad_value_typed_in_the_panel_changes_nothing() {
         .spawn()
         .unwrap();
     let stats = dir.join("stats.jsonl");
-    let window = x.xdotool(&["search", "--sync", "--name", "sphfluid"]);
-    let window = window.lines().next().unwrap().to_owned();
+    let window = x.window();
     // Without a window manager nothing gives the window the keyboard; a person's desktop does.
     x.xdotool(&["windowfocus", "--sync", &window]);
     wait_for(&stats, 1.0);
