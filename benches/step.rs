@@ -101,6 +101,7 @@ fn phases(c: &mut Criterion) {
                 boundary: None,
                 mass: r.mass,
                 mu: sim.scene().viscosity.map_or(0.0, |v| v.mu),
+                no_slip: false,
                 artificial: None,
                 surface_tension: tension,
                 normals: &[],

@@ -49,7 +49,7 @@ impl Solver {
             Self::Dfsph => {
                 scene.pressure = PressureModel::Dfsph(Default::default());
                 scene.fluid.kernel = Some(SmoothingKernel::CubicSpline);
-                scene.viscosity = Some(Viscosity { mu: 0.01 });
+                scene.viscosity = Some(Viscosity::new(0.01));
                 scene.time.cfl = 0.4;
             }
             Self::Tait => {
@@ -58,7 +58,7 @@ impl Solver {
                     speed_of_sound: k.sqrt(),
                     ..Tait::default()
                 });
-                scene.viscosity = Some(Viscosity { mu: 0.01 });
+                scene.viscosity = Some(Viscosity::new(0.01));
                 scene.time.cfl = 0.4;
             }
             // Kelager's water (`presets::muller2003_water`) at spacing `d`: his support ratio,

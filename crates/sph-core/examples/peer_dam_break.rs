@@ -43,9 +43,7 @@ fn scene(per_side: usize) -> Scene {
         d.divergence_tolerance = 1e-3;
         d.max_iterations = 100;
     }
-    scene.viscosity = Some(Viscosity {
-        mu: scene.fluid.rest_density * NU,
-    });
+    scene.viscosity = Some(Viscosity::new(scene.fluid.rest_density * NU));
     scene
 }
 

@@ -23,7 +23,7 @@ fn full_scene(pressure: PressureModel) -> Scene {
             ..Fluid::default()
         },
         pressure,
-        viscosity: Some(Viscosity { mu: 0.01 }),
+        viscosity: Some(Viscosity::new(0.01)),
         surface_tension: Some(SurfaceTension::muller2003(0.07, 7.0)),
         interaction: Some(Interaction {
             position: Vec3::new(0.1, 0.1, 0.1),

@@ -220,3 +220,64 @@ fn without_boundary_particles_colliders_feel_no_force() {
     sim.advance(0.01).unwrap();
     assert_eq!(sim.collider_forces(), &[Vec3::ZERO]);
 }
+
+/// No-slip walls (`viscosity.no_slip`): a layer of water 2 cm deep and 10 cm long sliding at
+/// 0.1 m/s between the side walls of a tank, free of its end walls, with `μ = 0.1 Pa·s`. Stokes'
+/// first problem puts the momentum a wall takes in `t` at `2ρv√(νt/π)` per area: 11 % of the
+/// layer's in 20 ms over the floor and both side walls. The boundary layer (`√(νt)` = 1.4 mm) is
+/// thinner than a spacing (5 mm), so SPH takes less, but some: the layer keeps between 89 % and
+/// 99 % of its speed. Free-slip walls take none (the viscosity between particles cannot change a
+/// uniform flow).
+#[test]
+fn no_slip_walls_hold_back_a_sliding_layer() {
+    let speed_after = |no_slip: bool| {
+        let scene = Scene {
+            fluid: Fluid {
+                spacing: Some(0.005),
+                ..Fluid::default()
+            },
+            pressure: PressureModel::Tait(Tait {
+                speed_of_sound: 5.0,
+                gamma: 7.0,
+                allow_negative: false,
+            }),
+            viscosity: Some(sph_core::forces::Viscosity { mu: 0.1, no_slip }),
+            blocks: vec![Block::cuboid(
+                Vec3::new(0.05, 0.0, 0.0),
+                Vec3::new(0.15, 0.02, 0.1),
+            )],
+            colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(0.2, 0.05, 0.1))],
+            boundary: BoundaryModel::Particles,
+            ..Scene::default()
+        };
+        let mut sim = Simulation::new(scene).unwrap();
+        let v0 = Vec3::new(0.1, 0.0, 0.0);
+        sim.set_velocities(&vec![v0; sim.len()]).unwrap();
+        sim.advance(0.02).unwrap();
+        sim.velocities().iter().map(|v| v.x).sum::<f32>() / sim.len() as f32 / v0.x
+    };
+    let (free, held) = (speed_after(false), speed_after(true));
+    println!("mean speed kept after 20 ms: free-slip {free:.4}, no-slip {held:.4}");
+    assert!(free > 0.995, "free-slip walls slowed the layer to {free}");
+    assert!(
+        (0.89..0.99).contains(&held),
+        "no-slip walls kept {held} of the speed (Stokes: 0.89)"
+    );
+}
+
+/// No-slip walls need boundary particles: with the projection the scene says so.
+#[test]
+fn no_slip_walls_without_boundary_particles_are_refused() {
+    let scene = Scene {
+        viscosity: Some(sph_core::forces::Viscosity {
+            mu: 0.001,
+            no_slip: true,
+        }),
+        blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.1))],
+        colliders: vec![Collider::tank(Vec3::ZERO, Vec3::splat(0.2))],
+        boundary: BoundaryModel::Collide,
+        ..Scene::default()
+    };
+    let error = Simulation::new(scene).unwrap_err().to_string();
+    assert!(error.contains("viscosity.no_slip"), "{error}");
+}

@@ -42,7 +42,7 @@ fn tank_scene(pressure: PressureModel, boundary: BoundaryModel, blocks: Vec<Bloc
         boundary,
         ..Scene::default()
     };
-    scene.viscosity = Some(sph_core::forces::Viscosity { mu: 0.01 });
+    scene.viscosity = Some(sph_core::forces::Viscosity::new(0.01));
     scene
 }
 

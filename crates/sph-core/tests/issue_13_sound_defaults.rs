@@ -43,7 +43,7 @@ fn resting_tank(pressure: PressureModel) -> Scene {
             ..Fluid::default()
         },
         pressure,
-        viscosity: Some(Viscosity { mu: 0.05 }),
+        viscosity: Some(Viscosity::new(0.05)),
         blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.1))],
         colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(0.1, 0.14, 0.1))],
         ..Scene::default()
@@ -199,7 +199,7 @@ fn item_7_supports_counts_and_steps_that_imply_unbounded_work_are_refused() {
     heavy.gravity = Vec3::new(0.0, -1e12, 0.0);
     assert!(refused(heavy, "time.min_dt").contains("gravity"));
     let mut thick = resting_tank(tait);
-    thick.viscosity = Some(Viscosity { mu: 1e12 });
+    thick.viscosity = Some(Viscosity::new(1e12));
     assert!(refused(thick, "time.min_dt").contains("viscosity.mu"));
     let mut fast = resting_tank(tait);
     fast.blocks[0].velocity = Vec3::new(1e12, 0.0, 0.0);

@@ -130,6 +130,7 @@ fn the_lane_pass_equals_the_scalar_pass_up_to_rounding() {
             boundary: None,
             mass: r.mass,
             mu: 0.2,
+            no_slip: false,
             artificial,
             surface_tension: None,
             normals: &[],

@@ -183,7 +183,7 @@ fn settings_out_of_range_are_named_with_their_range() {
 #[test]
 fn viscosity_and_surface_tension_are_refused_with_what_pbf_uses_instead() {
     let mut scene = dam_break();
-    scene.viscosity = Some(Viscosity { mu: 0.01 });
+    scene.viscosity = Some(Viscosity::new(0.01));
     scene.surface_tension = Some(sph_core::forces::SurfaceTension::muller2003(0.07, 7.0));
     let text = problems(&scene);
     assert!(

@@ -15,11 +15,11 @@ fn a_new_viscosity_applies_from_where_the_simulation_is() {
     let mut sim = running();
     let (time, positions) = (sim.time(), sim.positions().to_vec());
     let mut scene = sim.scene().clone();
-    scene.viscosity = Some(Viscosity { mu: 0.5 });
+    scene.viscosity = Some(Viscosity::new(0.5));
     sim.retune(scene).unwrap();
     assert_eq!(sim.time(), time);
     assert_eq!(sim.positions(), &positions[..]);
-    assert_eq!(sim.scene().viscosity, Some(Viscosity { mu: 0.5 }));
+    assert_eq!(sim.scene().viscosity, Some(Viscosity::new(0.5)));
     sim.advance(0.02).unwrap();
     assert!(sim.positions().iter().all(|p| p.is_finite()));
 }
@@ -29,7 +29,7 @@ fn a_refused_setting_names_its_field_and_changes_nothing() {
     let mut sim = running();
     let before = sim.checkpoint();
     let mut scene = sim.scene().clone();
-    scene.viscosity = Some(Viscosity { mu: -1.0 });
+    scene.viscosity = Some(Viscosity::new(-1.0));
     let e = sim.retune(scene).unwrap_err().to_string();
     assert!(e.contains("viscosity.mu"), "{e}");
     let mut finer = sim.scene().clone();

@@ -20,7 +20,7 @@ fn free_scene(pressure_force: PressureForce) -> Scene {
             ..Tait::default()
         }),
         pressure_force,
-        viscosity: Some(Viscosity { mu: 0.05 }),
+        viscosity: Some(Viscosity::new(0.05)),
         gravity: Vec3::ZERO,
         ..Scene::default()
     }
@@ -306,7 +306,7 @@ fn water_stays_in_the_glass(glass: Shape) {
             speed_of_sound: 8.0,
             ..Tait::default()
         }),
-        viscosity: Some(Viscosity { mu: 0.05 }),
+        viscosity: Some(Viscosity::new(0.05)),
         blocks: vec![Block::sphere(Vec3::new(0.0, 0.05, 0.0), 0.03)],
         colliders: vec![
             Collider::new(glass, Vec3::ZERO, Side::Obstacle),

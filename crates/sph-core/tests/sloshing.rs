@@ -29,7 +29,7 @@ fn scene(pressure: PressureModel, boundary: BoundaryModel) -> Scene {
             ..Fluid::default()
         },
         pressure,
-        viscosity: Some(sph_core::forces::Viscosity { mu: 0.01 }),
+        viscosity: Some(sph_core::forces::Viscosity::new(0.01)),
         blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::new(LENGTH, WATER, DEPTH))],
         colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(LENGTH, HEIGHT, DEPTH))],
         boundary,

@@ -106,7 +106,7 @@ fn every_numeric_field_rejects_nan_infinity_zero_and_negative() {
         ),
         (
             "viscosity.mu",
-            |s, v| s.viscosity = Some(sph_core::forces::Viscosity { mu: v }),
+            |s, v| s.viscosity = Some(sph_core::forces::Viscosity::new(v)),
             true,
         ),
         ("time.cfl", |s, v| s.time.cfl = v, false),

@@ -44,7 +44,7 @@ fn drop_scene(resolution: u32, block: Block) -> Scene {
             spacing: Some(d),
             ..Fluid::default()
         },
-        viscosity: Some(Viscosity { mu: 0.005 }),
+        viscosity: Some(Viscosity::new(0.005)),
         surface_tension: Some(SurfaceTension::muller2003(
             SIGMA,
             THRESHOLD_TIMES_H / (2.0 * d),

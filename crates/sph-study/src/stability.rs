@@ -138,9 +138,8 @@ pub fn tank(knobs: &Knobs) -> Scene {
                 allow_negative: false,
             }),
         },
-        viscosity: (knobs.viscosity > 0.0).then_some(Viscosity {
-            mu: knobs.viscosity * WATER_VISCOSITY,
-        }),
+        viscosity: (knobs.viscosity > 0.0)
+            .then_some(Viscosity::new(knobs.viscosity * WATER_VISCOSITY)),
         surface_tension: (knobs.tension > 0.0).then_some(SurfaceTension {
             sigma: knobs.tension * WATER_TENSION,
             threshold: THRESHOLD_TIMES_H / (2.0 * SPACING),

@@ -386,7 +386,7 @@ fn apply(field: Field, typed: &str, s: &Snapshot) -> Result<Command, String> {
             } else {
                 Some(number("Pa·s, or blank for off")?)
             };
-            Box::new(move |scene: &mut Scene| scene.viscosity = mu.map(|mu| Viscosity { mu }))
+            Box::new(move |scene: &mut Scene| scene.viscosity = mu.map(Viscosity::new))
         }
         Field::SurfaceTension => {
             let sigma = if off {

@@ -61,6 +61,8 @@ pub(crate) struct Constants<'a, K> {
     pub mass: f32,
     /// `μ m`, Pa·s·kg.
     pub mu_mass: f32,
+    /// Whether the walls' samples take part in the viscosity (no-slip walls).
+    pub no_slip: bool,
     /// Rest density, kg/m³.
     pub rest_density: f32,
     /// The surface tension's settings (zero when off).
@@ -84,7 +86,7 @@ pub(crate) trait PressureTerm {
     fn walls<K: PairKernel>(c: &Constants<'_, K>, own: &Own, b: &BoundaryView, sums: &mut Sums);
 }
 
-/// A viscosity: its pair term, one pair and eight at once.
+/// A viscosity: its pair term, one pair and eight at once, and the walls' share.
 pub(crate) trait ViscosityTerm {
     fn pair<K: PairKernel>(c: &Constants<'_, K>, own: &Own, n: &Neighbour, sums: &mut Sums);
     fn pair_lanes<K: PairKernel>(
@@ -93,6 +95,7 @@ pub(crate) trait ViscosityTerm {
         n: &Neighbours,
         sums: &mut LaneSums,
     );
+    fn walls<K: PairKernel>(c: &Constants<'_, K>, own: &Own, b: &BoundaryView, sums: &mut Sums);
 }
 
 /// A surface tension: a sum of its own over the neighbours, then its share of the sums, and an
@@ -123,6 +126,8 @@ impl ViscosityTerm for Off {
     fn pair<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbour, _: &mut Sums) {}
     #[inline(always)]
     fn pair_lanes<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &Neighbours, _: &mut LaneSums) {}
+    #[inline(always)]
+    fn walls<K: PairKernel>(_: &Constants<'_, K>, _: &Own, _: &BoundaryView, _: &mut Sums) {}
 }
 
 impl SurfaceTerm for Off {

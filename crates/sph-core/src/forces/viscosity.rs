@@ -1,6 +1,9 @@
-//! The viscosity force of Müller et al. (SCA 2003), eq. (14).
+//! The viscosity force of Müller et al. (SCA 2003), eq. (14), and, where a scene asks for
+//! no-slip walls, the same force from the walls' boundary samples (Akinci et al. 2012 treat a
+//! sample as a neighbour of mass `Ψ` at rest density, moving with its collider).
 
 use super::terms::{Constants, LaneSums, Neighbour, Neighbours, Own, Sums, ViscosityTerm};
+use crate::boundary::BoundaryView;
 use crate::kernel::PairKernel;
 use crate::math::Vec3x8;
 use crate::problems::Problems;
@@ -13,6 +16,18 @@ use wide::f32x8;
 pub struct Viscosity {
     /// Dynamic viscosity `μ` in Pa·s. Water is 0.001; the paper's demo uses 3.5.
     pub mu: f32,
+    /// Whether the walls hold the fluid back with the same viscosity (no-slip walls): each
+    /// boundary sample adds `μ Ψ_b (v_b − v_i)/ρ₀ ∇²W_visc`. Only with boundary particles
+    /// (`boundary = "particles"`); free-slip walls by default.
+    #[serde(default)]
+    pub no_slip: bool,
+}
+
+impl Viscosity {
+    /// Viscosity `mu` (Pa·s) with free-slip walls.
+    pub fn new(mu: f32) -> Self {
+        Self { mu, no_slip: false }
+    }
 }
 
 impl Viscosity {
@@ -42,5 +57,17 @@ impl ViscosityTerm for Muller2003Viscosity {
         let lap_visc = c.kernels.viscosity.laplacian_lanes(n.d);
         let v_i = Vec3x8::splat(own.v);
         sums.force += (n.v - v_i) * (f32x8::splat(c.mu_mass) * lap_visc / n.rho);
+    }
+
+    #[inline(always)]
+    fn walls<K: PairKernel>(c: &Constants<'_, K>, own: &Own, b: &BoundaryView, sums: &mut Sums) {
+        if !c.no_slip {
+            return;
+        }
+        let mu_over_rho0 = c.mu_mass / (c.mass * c.rest_density);
+        b.for_each_near(own.i, own.x, |s, _, r2| {
+            let lap_visc = c.kernels.viscosity.laplacian_at(r2.sqrt());
+            sums.force += (b.velocities[s] - own.v) * (mu_over_rho0 * b.psi[s] * lap_visc);
+        });
     }
 }

@@ -253,6 +253,13 @@ impl Scene {
     fn validate_terms(&self, p: &mut Problems) {
         if let Some(v) = &self.viscosity {
             v.validate(p);
+            if v.no_slip && self.boundary == BoundaryModel::Collide {
+                p.push(
+                    "viscosity.no_slip",
+                    "holds the fluid with the walls' boundary particles, which the projection \
+                     has none of; set boundary = \"particles\" or leave no_slip out",
+                );
+            }
         }
         if let Some(a) = &self.artificial_viscosity {
             a.validate(p);

@@ -31,7 +31,7 @@ pub fn muller2003_water() -> Scene {
             allow_negative: false,
         }),
         pressure_force: PressureForce::Muller2003,
-        viscosity: Some(Viscosity { mu: 3.5 }),
+        viscosity: Some(Viscosity::new(3.5)),
         surface_tension: Some(SurfaceTension::muller2003(WATER_SURFACE_TENSION, 7.065)),
         boundary: BoundaryModel::Collide,
         ..Scene::default()
@@ -60,7 +60,7 @@ pub fn dam_break(particles: usize) -> Scene {
             stiffness: k,
             allow_negative: false,
         }),
-        viscosity: Some(Viscosity { mu: 0.2 }),
+        viscosity: Some(Viscosity::new(0.2)),
         blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(side))],
         colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(1.6, 0.67, 0.6))],
         ..Scene::default()
@@ -81,7 +81,7 @@ pub fn dfsph_dam_break(spacing: f32) -> Scene {
             ..Fluid::default()
         },
         pressure: PressureModel::Dfsph(Dfsph::default()),
-        viscosity: Some(Viscosity { mu: 0.01 }),
+        viscosity: Some(Viscosity::new(0.01)),
         blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(side))],
         colliders: vec![Collider::tank(Vec3::ZERO, Vec3::new(1.6, 0.67, 0.6))],
         boundary: BoundaryModel::Particles,
@@ -109,7 +109,7 @@ pub fn martin_moyce(spacing: f32, depth: f32) -> Scene {
             gamma: 7.0,
             allow_negative: false,
         }),
-        viscosity: Some(Viscosity { mu: 0.01 }),
+        viscosity: Some(Viscosity::new(0.01)),
         blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::new(a, height, depth))],
         colliders: vec![Collider::tank(Vec3::ZERO, tank_max)],
         kill_box: Some(KillBox {
@@ -135,7 +135,7 @@ pub fn hydrostatic(
             ..Fluid::default()
         },
         pressure,
-        viscosity: Some(Viscosity { mu }),
+        viscosity: Some(Viscosity::new(mu)),
         blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::new(width, height, width))],
         colliders: vec![Collider::tank(
             Vec3::ZERO,

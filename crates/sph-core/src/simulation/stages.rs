@@ -96,6 +96,7 @@ impl Stages for Simulation {
             boundary: self.boundary_particles.as_ref().map(|b| b.view()),
             mass: r.mass,
             mu: self.scene.viscosity.map_or(0.0, |v| v.mu),
+            no_slip: self.scene.viscosity.is_some_and(|v| v.no_slip),
             artificial: self.scene.artificial_viscosity.and_then(|a| {
                 let c = self.scene.pressure.speed_of_sound()?;
                 Some(a.alpha * c * r.support_radius)

@@ -114,6 +114,8 @@ pub struct ForceInputs<'a> {
     pub mass: f32,
     /// Dynamic viscosity, Pa·s (0: off).
     pub mu: f32,
+    /// Whether the walls' samples take part in the viscosity (no-slip walls).
+    pub no_slip: bool,
     /// Monaghan's `α c h` (m²/s), if artificial viscosity is on.
     pub artificial: Option<f32>,
     /// Surface tension, if on.
@@ -244,6 +246,7 @@ fn accelerations_with<P: PressureTerm, V: ViscosityTerm, S: SurfaceTerm, K: Pair
         }
         if let Some(b) = &input.boundary {
             P::walls(&c, &own, b, &mut sums);
+            V::walls(&c, &own, b, &mut sums);
             // The walls damp impacts too: else a particle that reaches a dry floor bounces off.
             if let Some(alpha_c_h) = input.artificial {
                 let pi = |r, r2, vb| monaghan_pi(alpha_c_h, r, r2, v - vb, rho, h2);
@@ -318,6 +321,7 @@ fn constants<'a, K: PairKernel>(input: &ForceInputs<'a>, density: K) -> Constant
         density,
         mass: input.mass,
         mu_mass: input.mu * input.mass,
+        no_slip: input.no_slip,
         rest_density: input.rest_density,
         tension,
         gamma,

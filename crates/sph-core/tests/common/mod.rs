@@ -89,7 +89,7 @@ pub fn free_space(config: &Configuration) -> Scene {
             spacing: Some(0.01),
             ..Fluid::default()
         },
-        viscosity: Some(Viscosity { mu: 0.05 }),
+        viscosity: Some(Viscosity::new(0.05)),
         surface_tension: Some(SurfaceTension::muller2003(0.07, 1.0)),
         gravity: Vec3::ZERO,
         ..Scene::default()
