@@ -1,7 +1,7 @@
 //! `sphfluid study`: the speed–accuracy study of `sph_study` over a grid of settings, written as
 //! a CSV, a JSON file, a markdown report and one Pareto plot per accuracy metric.
 
-use sph_study::{Extent, report};
+use sph_study::{Benchmark, Extent, report};
 use std::path::PathBuf;
 
 /// What `sphfluid study` takes.
@@ -16,6 +16,29 @@ pub struct Settings {
     /// Skip the stability sweeps (their tables are then missing from study.md).
     #[arg(long)]
     pub no_stability: bool,
+    /// Run only this benchmark's cases (repeat for several; all when absent).
+    #[arg(long, value_enum)]
+    pub benchmark: Vec<BenchmarkName>,
+}
+
+/// A benchmark as `--benchmark` names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchmarkName {
+    DamBreak,
+    Hydrostatic,
+    Droplet,
+    CubeToSphere,
+}
+
+impl From<BenchmarkName> for Benchmark {
+    fn from(b: BenchmarkName) -> Self {
+        match b {
+            BenchmarkName::DamBreak => Self::DamBreak,
+            BenchmarkName::Hydrostatic => Self::Hydrostatic,
+            BenchmarkName::Droplet => Self::Droplet,
+            BenchmarkName::CubeToSphere => Self::CubeToSphere,
+        }
+    }
 }
 
 /// Runs the study and writes its files; returns the report's path.
@@ -25,8 +48,10 @@ pub fn run(settings: &Settings) -> Result<PathBuf, sph_study::StudyError> {
     } else {
         Extent::Full
     };
+    let benchmarks: Vec<Benchmark> = settings.benchmark.iter().map(|&b| b.into()).collect();
     sph_study::run_study(
         extent,
+        &benchmarks,
         !settings.no_stability,
         &settings.out,
         &crate::ALLOCATOR,

@@ -19,7 +19,7 @@ pub(crate) fn study_cases(quick: bool) -> PyResult<String> {
 #[pyfunction]
 pub(crate) fn run_study_case(py: Python<'_>, case: &str) -> PyResult<String> {
     let case: Case = serde_json::from_str(case).map_err(|e| {
-        exceptions::ConfigError::new_err(format!("invalid study case: {e} (fields: benchmark, resolution, solver, cfl, support_ratio, boundary, surface_tension, kernel)"),
+        exceptions::ConfigError::new_err(format!("invalid study case: {e} (fields: benchmark, resolution, solver, cfl, support_ratio, boundary, surface_tension, kernel, viscosity, no_slip, depth)"),
         )
     })?;
     let outcome = py

@@ -16,9 +16,11 @@ pub(super) const SPEED: f32 = 1.4976;
 /// Scored up to this `T = t √(2g/a)`, as the issue asks.
 const T_MAX: f64 = 3.0;
 
-pub(super) fn scene(resolution: u32) -> Scene {
+/// The column at `resolution` particles across `a`, in a tank `depth · a` deep across the flow
+/// or, without one, a slab four spacings deep.
+pub(super) fn scene(resolution: u32, depth: Option<f32>) -> Scene {
     let d = A / resolution as f32;
-    presets::martin_moyce(d, 4.0 * d)
+    presets::martin_moyce(d, depth.map_or(4.0 * d, |k| k * A))
 }
 
 /// `T = t √(2g/a)` to seconds.
@@ -47,10 +49,13 @@ pub(super) fn run(sim: &mut Simulation) -> Measured {
         samples.push((t, measure::front(sim, A), measure::height(sim, A)));
     }
     let at = |t: f64| samples.iter().find(|s| s.0 == t).copied();
-    let front_errors = fronts
+    let front_errors: Vec<f64> = fronts
         .iter()
-        .map(|&(t, z)| (at(t).map_or(0.0, |s| s.1) - z) / z);
-    out.set(Metric::FrontRms, rms(front_errors));
+        .map(|&(t, z)| (at(t).map_or(0.0, |s| s.1) - z) / z)
+        .collect();
+    out.set(Metric::FrontRms, rms(front_errors.iter().copied()));
+    let mean = front_errors.iter().sum::<f64>() / front_errors.len().max(1) as f64;
+    out.set(Metric::FrontBias, mean);
     let height_errors = heights
         .iter()
         .map(|&(tau, h)| (at(tau * 2f64.sqrt()).map_or(0.0, |s| s.2) - h) / h);

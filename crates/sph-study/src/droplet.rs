@@ -1,8 +1,9 @@
 //! Drops without gravity: the n = 2 oscillation against Rayleigh, and a cube relaxing to a
 //! sphere.
 //!
-//! The oscillating drop starts as a lattice sphere left to settle for one Rayleigh period; its
-//! velocities are then replaced by the n = 2 potential flow `v = A(−x, −y, 2z)`,
+//! The oscillating drop starts as a lattice sphere left to settle for one Rayleigh period. Over
+//! the second half of that period the pressure of the particles within `R/2` of its centre is
+//! averaged (twenty samples) and compared with Laplace's `2σ/R`. Its velocities are then replaced by the n = 2 potential flow `v = A(−x, −y, 2z)`,
 //! `A = εω_R/2` (a 10 % surface displacement). Its deformation
 //! `D = ⟨z² − (x² + y²)/2⟩` about the centre of mass is sampled forty times a period; the
 //! frequency is π over the mean interval between its extrema (which a damped oscillation
@@ -33,6 +34,8 @@ const EXTREMUM_WINDOW: usize = 5;
 /// for the signal to count as an oscillation: a damped sine sampled 40 times a period varies by
 /// under 1 %.
 const MAX_INTERVAL_SPREAD: f64 = 0.2;
+/// Pressure samples over the second half of the settling period.
+const PRESSURE_SAMPLES: usize = 20;
 /// The surface displacement of the oscillation over the radius.
 const AMPLITUDE: f32 = 0.1;
 
@@ -69,10 +72,40 @@ pub(super) fn cube(resolution: u32) -> Scene {
 
 /// Rayleigh's n = 2 angular frequency for the simulated drop's volume, rad/s.
 fn rayleigh(sim: &Simulation) -> f64 {
+    (8.0 * f64::from(SIGMA) / (f64::from(RHO0) * radius(sim).powi(3))).sqrt()
+}
+
+/// The radius of the simulated volume `N d³`, m.
+fn radius(sim: &Simulation) -> f64 {
     let d = f64::from(sim.resolution().spacing);
     let volume = sim.len() as f64 * d.powi(3);
-    let radius = (3.0 * volume / (4.0 * std::f64::consts::PI)).cbrt();
-    (8.0 * f64::from(SIGMA) / (f64::from(RHO0) * radius.powi(3))).sqrt()
+    (3.0 * volume / (4.0 * std::f64::consts::PI)).cbrt()
+}
+
+/// Laplace's pressure jump `2σ/R` for the simulated drop's volume, Pa.
+fn laplace(sim: &Simulation) -> f64 {
+    2.0 * f64::from(SIGMA) / radius(sim)
+}
+
+/// Settles the drop for `period` seconds; returns the mean pressure (Pa) within half the radius
+/// of its centre over the second half.
+fn settle(sim: &mut Simulation, period: f64) -> Result<f64, String> {
+    sim.advance(0.5 * period).map_err(|e| e.to_string())?;
+    let samples = sample(sim, 0.5 * period, PRESSURE_SAMPLES, interior_pressure)?;
+    Ok(samples.iter().map(|s| s.1).sum::<f64>() / samples.len() as f64)
+}
+
+/// The mean pressure of the particles within half the radius of the centre of mass, Pa.
+fn interior_pressure(sim: &Simulation) -> f64 {
+    let c = centre(sim);
+    let reach = 0.5 * radius(sim) as f32;
+    let (sum, count) = sim
+        .positions()
+        .iter()
+        .zip(sim.pressures())
+        .filter(|(x, _)| x.distance(c) < reach)
+        .fold((0.0, 0usize), |(s, n), (_, &p)| (s + f64::from(p), n + 1));
+    sum / count.max(1) as f64
 }
 
 fn centre(sim: &Simulation) -> Vec3 {
@@ -86,9 +119,16 @@ pub(super) fn oscillate(sim: &mut Simulation) -> Measured {
     let period = std::f64::consts::TAU / omega;
     // The lattice's corners and steps settle under tension first; the mode then starts from
     // the settled drop, with the settling's jitter replaced by the mode's flow.
-    if let Err(e) = sim.advance(period) {
-        out.failure = Some(e.to_string());
-        return out;
+    match settle(sim, period) {
+        Ok(pressure) => {
+            let ratio = pressure / laplace(sim);
+            out.set(Metric::LaplacePressure, (ratio - 1.0).abs());
+            out.set(Metric::LaplaceRatio, ratio);
+        }
+        Err(e) => {
+            out.failure = Some(e);
+            return out;
+        }
     }
     let a = 0.5 * AMPLITUDE * omega as f32;
     let c = centre(sim);

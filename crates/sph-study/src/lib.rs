@@ -79,7 +79,8 @@ impl Benchmark {
         }
     }
 
-    fn has_walls(self) -> bool {
+    /// Whether the scene has walls (the drops have none, and surface tension instead).
+    pub fn has_walls(self) -> bool {
         matches!(self, Self::DamBreak | Self::Hydrostatic)
     }
 }
@@ -186,6 +187,18 @@ pub struct Case {
     /// The kernel of density and pressure; the scene's default (Wendland C2) when absent.
     #[serde(default)]
     pub kernel: Option<SmoothingKernel>,
+    /// The walled benchmarks' dynamic viscosity `μ` in Pa·s in place of their preset's (0.01 for
+    /// the dam break, 0.1 for the tank); not for PBF or the drops.
+    #[serde(default)]
+    pub viscosity: Option<f32>,
+    /// Whether the walls hold the fluid back with that viscosity (no-slip walls); boundary
+    /// particles only, not for PBF or the drops.
+    #[serde(default)]
+    pub no_slip: bool,
+    /// The dam break's tank depth across the flow over the column width `a` (a 3D tank, side
+    /// walls included); a slab four spacings deep when absent.
+    #[serde(default)]
+    pub depth: Option<f32>,
 }
 
 impl Case {
@@ -200,6 +213,9 @@ impl Case {
             boundary: BoundaryModel::default(),
             surface_tension: SurfaceTensionModel::Akinci2013,
             kernel: None,
+            viscosity: None,
+            no_slip: false,
+            depth: None,
         }
     }
 
@@ -217,12 +233,41 @@ impl Case {
         }
         p.in_range("case.cfl", self.cfl, 1e-3, 1.0);
         p.in_range("case.support_ratio", self.support_ratio, 1.2, 4.0);
+        self.validate_walls(&mut p);
         p.into_result()
     }
 
+    /// The wall knobs apply only where there are walls and a viscosity to hold them with.
+    fn validate_walls(&self, p: &mut Problems) {
+        let viscous = self.benchmark.has_walls() && self.solver != Solver::Pbf;
+        if let Some(mu) = self.viscosity {
+            p.in_range("case.viscosity", mu, 0.0, 1e3);
+            if !viscous {
+                p.push(
+                    "case.viscosity",
+                    "applies to the dam break and the tank with a solver other than PBF",
+                );
+            }
+        }
+        if self.no_slip && !(viscous && self.boundary == BoundaryModel::Particles) {
+            p.push(
+                "case.no_slip",
+                "applies to the dam break and the tank with boundary particles and a solver \
+                 other than PBF",
+            );
+        }
+        if let Some(depth) = self.depth {
+            p.in_range("case.depth", depth, 0.05, 4.0);
+            if self.benchmark != Benchmark::DamBreak {
+                p.push("case.depth", "applies to the dam break only");
+            }
+        }
+    }
+
     /// A short label naming every knob that applies, e.g. `dam_break/12/tait/cfl0.4/h2/collide`
-    /// or `droplet/7/tait/cfl0.4/h2/akinci2013`, with the kernel last when it is not the
-    /// default (`…/particles/cubic_spline`).
+    /// or `droplet/7/tait/cfl0.4/h2/akinci2013`, then the knobs away from their defaults: the
+    /// kernel (`…/particles/cubic_spline`), the viscosity (`…/mu0.001`), no-slip walls
+    /// (`…/noslip`) and the dam break's depth (`…/depth1`).
     pub fn label(&self) -> String {
         let boundary = match (self.benchmark.has_walls(), self.boundary) {
             (true, BoundaryModel::Collide) => "collide",
@@ -238,8 +283,13 @@ impl Case {
             Some(SmoothingKernel::CubicSpline) => "/cubic_spline",
             Some(SmoothingKernel::WendlandC2) => "/wendland_c2",
         };
+        let viscosity = self
+            .viscosity
+            .map_or(String::new(), |mu| format!("/mu{mu}"));
+        let no_slip = if self.no_slip { "/noslip" } else { "" };
+        let depth = self.depth.map_or(String::new(), |k| format!("/depth{k}"));
         format!(
-            "{}/{}/{}/cfl{}/h{}/{}{kernel}",
+            "{}/{}/{}/cfl{}/h{}/{}{kernel}{viscosity}{no_slip}{depth}",
             self.benchmark.name(),
             self.resolution,
             self.solver.name(),
@@ -252,7 +302,7 @@ impl Case {
     /// The scene this case runs.
     pub fn scene(&self) -> Scene {
         let mut scene = match self.benchmark {
-            Benchmark::DamBreak => dam_break::scene(self.resolution),
+            Benchmark::DamBreak => dam_break::scene(self.resolution, self.depth),
             Benchmark::Hydrostatic => hydrostatic::scene(self.resolution),
             Benchmark::Droplet => droplet::sphere(self.resolution),
             Benchmark::CubeToSphere => droplet::cube(self.resolution),
@@ -275,6 +325,10 @@ impl Case {
         if let Some(tension) = &mut scene.surface_tension {
             tension.model = self.surface_tension;
         }
+        if let Some(viscosity) = &mut scene.viscosity {
+            viscosity.mu = self.viscosity.unwrap_or(viscosity.mu);
+            viscosity.no_slip = self.no_slip;
+        }
         scene
     }
 }
@@ -293,6 +347,9 @@ pub enum Metric {
     FrontRms,
     /// Dam break: RMS relative error of the residual height `H(τ)` over the same times.
     HeightRms,
+    /// Dam break: the mean signed relative error of the front over the same times, positive
+    /// where the simulated front runs ahead of the experiment's. A sign, not an error to trade.
+    FrontBias,
     /// Dam break: the most the front passed Ritter's bound `1 + 2T` (in units of `a`; ≤ 0 when
     /// it never did). A check, not an error to trade.
     FrontPastRitter,
@@ -306,6 +363,10 @@ pub enum Metric {
     ResidualKinetic,
     /// Droplet: `|ω/ω_R − 1|` against Rayleigh's `ω_R² = 8σ/(ρ₀R³)`.
     Frequency,
+    /// Droplet: `|p/(2σ/R) − 1|` for the settled drop's interior pressure against Laplace's.
+    LaplacePressure,
+    /// Droplet: `p/(2σ/R)` itself, 1 for Laplace's pressure. A ratio, not an error to trade.
+    LaplaceRatio,
     /// Cube to sphere: the cubic part of the shape left after two Rayleigh periods, 1 for the
     /// starting cube and 0 for any shape without corners.
     CubeDeformation,
@@ -313,15 +374,18 @@ pub enum Metric {
 
 impl Metric {
     /// Every metric, in study order.
-    pub const ALL: [Self; 9] = [
+    pub const ALL: [Self; 12] = [
         Self::FrontRms,
         Self::HeightRms,
+        Self::FrontBias,
         Self::FrontPastRitter,
         Self::BottomPressure,
         Self::MeanDensity,
         Self::MaxDensity,
         Self::ResidualKinetic,
         Self::Frequency,
+        Self::LaplacePressure,
+        Self::LaplaceRatio,
         Self::CubeDeformation,
     ];
 
@@ -330,12 +394,15 @@ impl Metric {
         match self {
             Self::FrontRms => "front_rms",
             Self::HeightRms => "height_rms",
+            Self::FrontBias => "front_bias",
             Self::FrontPastRitter => "front_past_ritter",
             Self::BottomPressure => "bottom_pressure",
             Self::MeanDensity => "mean_density",
             Self::MaxDensity => "max_density",
             Self::ResidualKinetic => "residual_kinetic",
             Self::Frequency => "frequency",
+            Self::LaplacePressure => "laplace_pressure",
+            Self::LaplaceRatio => "laplace_ratio",
             Self::CubeDeformation => "cube_deformation",
         }
     }
@@ -345,6 +412,7 @@ impl Metric {
         match self {
             Self::FrontRms => "dam break: RMS relative error of the surge front Z(T), T ≤ 3",
             Self::HeightRms => "dam break: RMS relative error of the residual height H(τ), T ≤ 3",
+            Self::FrontBias => "dam break: mean signed relative error of the front (> 0: ahead)",
             Self::FrontPastRitter => {
                 "dam break: most the front passed Ritter's 1 + 2T (≤ 0: never)"
             }
@@ -353,23 +421,31 @@ impl Metric {
             Self::MaxDensity => "hydrostatic: largest density error after settling",
             Self::ResidualKinetic => "hydrostatic: kinetic energy left over MgH/2",
             Self::Frequency => "droplet: relative error of the n = 2 frequency vs Rayleigh",
+            Self::LaplacePressure => "droplet: relative error of the interior pressure vs 2σ/R",
+            Self::LaplaceRatio => "droplet: interior pressure over 2σ/R (1: Laplace's)",
             Self::CubeDeformation => "cube to sphere: cubic deformation left (1 = cube, 0 = round)",
         }
     }
 
-    /// Whether the metric is an error to trade against cost (all but the Ritter check).
+    /// Whether the metric is an error to trade against cost (all but the front's sign, the
+    /// Ritter check and the Laplace ratio).
     pub fn is_traded(self) -> bool {
-        self != Self::FrontPastRitter
+        !matches!(
+            self,
+            Self::FrontBias | Self::FrontPastRitter | Self::LaplaceRatio
+        )
     }
 
     /// The benchmark that measures it.
     pub fn benchmark(self) -> Benchmark {
         match self {
-            Self::FrontRms | Self::HeightRms | Self::FrontPastRitter => Benchmark::DamBreak,
+            Self::FrontRms | Self::HeightRms | Self::FrontBias | Self::FrontPastRitter => {
+                Benchmark::DamBreak
+            }
             Self::BottomPressure | Self::MeanDensity | Self::MaxDensity | Self::ResidualKinetic => {
                 Benchmark::Hydrostatic
             }
-            Self::Frequency => Benchmark::Droplet,
+            Self::Frequency | Self::LaplacePressure | Self::LaplaceRatio => Benchmark::Droplet,
             Self::CubeDeformation => Benchmark::CubeToSphere,
         }
     }
@@ -478,18 +554,29 @@ pub enum Extent {
     Full,
 }
 
-/// The cases of a study: for each benchmark every solver at three resolutions with the other
-/// knobs at their defaults, then, at the middle resolution, each knob moved away from its
-/// default one at a time (CFL 0.2 and 0.8, `h/d` 1.8 and 2.4, the poly6 and cubic spline
-/// kernels, the projection instead of boundary particles for the state equations or, for the
-/// drops, the other surface tension model).
+/// The cases of a study: for each benchmark every solver at three resolutions (four for the
+/// oscillating drop, whose Laplace pressure is followed to R/d = 14 in the full study), the
+/// drops with every surface tension model, the other knobs at their defaults; then, at the
+/// second resolution, each knob moved away from its default one at a time (CFL 0.2 and 0.8,
+/// `h/d` 1.8 and 2.4, the poly6 and cubic spline kernels, and the projection instead of
+/// boundary particles for the state equations).
 pub fn grid(extent: Extent) -> Vec<Case> {
     let mut cases = Vec::new();
     for benchmark in Benchmark::ALL {
         let levels = resolutions(benchmark, extent);
-        for &resolution in &levels {
+        let models: &[SurfaceTensionModel] = if benchmark.has_walls() {
+            &[SurfaceTensionModel::Akinci2013]
+        } else {
+            &SURFACE_TENSION_MODELS
+        };
+        for &resolution in levels {
             for solver in Solver::ALL.into_iter().filter(|s| s.runs(benchmark)) {
-                cases.push(Case::new(benchmark, resolution, solver));
+                for &surface_tension in models {
+                    cases.push(Case {
+                        surface_tension,
+                        ..Case::new(benchmark, resolution, solver)
+                    });
+                }
             }
         }
         let varied: &[Solver] = match extent {
@@ -500,8 +587,53 @@ pub fn grid(extent: Extent) -> Vec<Case> {
             let base = Case::new(benchmark, levels[1], solver);
             cases.extend(variations(base));
         }
+        if benchmark == Benchmark::DamBreak {
+            cases.extend(wall_factors(levels, extent));
+        }
     }
     cases
+}
+
+/// Water's dynamic viscosity, Pa·s.
+const WATER_VISCOSITY: f32 = 0.001;
+
+/// The dam break's wall factors: at the second resolution, water's viscosity, no-slip walls and
+/// a 3D tank as deep as the column is wide, each alone with every solver but PBF; then all three
+/// together (the physical tank) at every resolution with Tait and tight DFSPH (Tait alone in the
+/// quick study).
+fn wall_factors(levels: &[u32], extent: Extent) -> Vec<Case> {
+    let mut out = Vec::new();
+    let viscous = Solver::ALL.into_iter().filter(|&s| s != Solver::Pbf);
+    for solver in viscous {
+        let base = Case::new(Benchmark::DamBreak, levels[1], solver);
+        out.push(Case {
+            viscosity: Some(WATER_VISCOSITY),
+            ..base
+        });
+        out.push(Case {
+            no_slip: true,
+            ..base
+        });
+        out.push(Case {
+            depth: Some(1.0),
+            ..base
+        });
+    }
+    let physical: &[Solver] = match extent {
+        Extent::Quick => &[Solver::Tait],
+        Extent::Full => &[Solver::Tait, Solver::DfsphTight],
+    };
+    for &resolution in levels {
+        for &solver in physical {
+            out.push(Case {
+                viscosity: Some(WATER_VISCOSITY),
+                no_slip: true,
+                depth: Some(1.0),
+                ..Case::new(Benchmark::DamBreak, resolution, solver)
+            });
+        }
+    }
+    out
 }
 
 fn variations(base: Case) -> Vec<Case> {
@@ -521,34 +653,126 @@ fn variations(base: Case) -> Vec<Case> {
             ..base
         });
     }
-    if base.benchmark.has_walls() {
-        // DFSPH needs boundary particles (the scene refuses it otherwise).
-        if base.solver.can_collide() {
-            out.push(Case {
-                boundary: BoundaryModel::Collide,
-                ..base
-            });
-        }
-    } else {
-        let surface_tension = match base.surface_tension {
-            SurfaceTensionModel::Muller2003 => SurfaceTensionModel::Akinci2013,
-            SurfaceTensionModel::Akinci2013 => SurfaceTensionModel::Muller2003,
-        };
+    // DFSPH needs boundary particles (the scene refuses it otherwise).
+    if base.benchmark.has_walls() && base.solver.can_collide() {
         out.push(Case {
-            surface_tension,
+            boundary: BoundaryModel::Collide,
             ..base
         });
     }
     out
 }
 
-fn resolutions(benchmark: Benchmark, extent: Extent) -> [u32; 3] {
+/// The surface tension models, each run on the drops.
+pub const SURFACE_TENSION_MODELS: [SurfaceTensionModel; 2] = [
+    SurfaceTensionModel::Muller2003,
+    SurfaceTensionModel::Akinci2013,
+];
+
+fn resolutions(benchmark: Benchmark, extent: Extent) -> &'static [u32] {
     match (benchmark, extent) {
-        (Benchmark::DamBreak, Extent::Quick) => [5, 7, 10],
-        (Benchmark::DamBreak, Extent::Full) => [8, 12, 18],
-        (Benchmark::Hydrostatic, Extent::Quick) => [6, 8, 11],
-        (Benchmark::Hydrostatic, Extent::Full) => [8, 12, 16],
-        (_, Extent::Quick) => [4, 5, 7],
-        (_, Extent::Full) => [5, 7, 10],
+        (Benchmark::DamBreak, Extent::Quick) => &[5, 7, 10],
+        (Benchmark::DamBreak, Extent::Full) => &[8, 12, 18],
+        (Benchmark::Hydrostatic, Extent::Quick) => &[6, 8, 11],
+        (Benchmark::Hydrostatic, Extent::Full) => &[8, 12, 16],
+        (Benchmark::Droplet, Extent::Full) => &[5, 7, 10, 14],
+        (_, Extent::Quick) => &[4, 5, 7],
+        (_, Extent::Full) => &[5, 7, 10],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The wall knobs reach the scene and the label where they apply, and are refused, by name,
+    /// where they would change nothing.
+    #[test]
+    fn the_wall_knobs_apply_only_where_there_are_walls() {
+        let base = Case::new(Benchmark::DamBreak, 12, Solver::Tait);
+        let physical = Case {
+            viscosity: Some(0.001),
+            no_slip: true,
+            depth: Some(1.0),
+            ..base
+        };
+        physical.validate().unwrap();
+        assert!(
+            physical
+                .label()
+                .ends_with("/particles/mu0.001/noslip/depth1")
+        );
+        let scene = physical.scene();
+        let viscosity = scene.viscosity.unwrap();
+        assert!(viscosity.no_slip && viscosity.mu == 0.001);
+        let sph_core::boundary::Shape::Cuboid { half_extents } = scene.colliders[0].shape else {
+            panic!("the dam break's tank is a box");
+        };
+        let width = sph_core::constants::MARTIN_MOYCE_WIDTH;
+        assert!(
+            (2.0 * half_extents.z - width).abs() < 1e-6,
+            "{half_extents}"
+        );
+
+        let refused = |case: Case, field: &str| {
+            let error = case.validate().unwrap_err().to_string();
+            assert!(error.contains(field), "{case}: {error}");
+        };
+        let drop = Case::new(Benchmark::Droplet, 7, Solver::Tait);
+        refused(
+            Case {
+                no_slip: true,
+                ..drop
+            },
+            "case.no_slip",
+        );
+        refused(
+            Case {
+                viscosity: Some(0.001),
+                ..drop
+            },
+            "case.viscosity",
+        );
+        let pbf = Case::new(Benchmark::DamBreak, 12, Solver::Pbf);
+        refused(
+            Case {
+                no_slip: true,
+                ..pbf
+            },
+            "case.no_slip",
+        );
+        let collide = Case {
+            boundary: BoundaryModel::Collide,
+            ..base
+        };
+        refused(
+            Case {
+                no_slip: true,
+                ..collide
+            },
+            "case.no_slip",
+        );
+        let tank = Case::new(Benchmark::Hydrostatic, 8, Solver::Tait);
+        refused(
+            Case {
+                depth: Some(1.0),
+                ..tank
+            },
+            "case.depth",
+        );
+        refused(
+            Case {
+                depth: Some(0.0),
+                ..base
+            },
+            "case.depth",
+        );
+        refused(
+            Case {
+                viscosity: Some(f32::NAN),
+                ..base
+            },
+            "case.viscosity",
+        );
     }
 }

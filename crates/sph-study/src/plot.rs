@@ -1,11 +1,12 @@
 //! One Pareto plot per accuracy metric: error against cost, every run a point coloured by
-//! solver, the frontier drawn through the runs no other beats.
+//! solver (hollow for the drops with Müller's colour field), the frontier drawn through the runs no other beats.
 
 use crate::pareto::frontier;
 use crate::report::points;
 use crate::{Metric, Outcome, Solver};
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
+use sph_core::forces::SurfaceTensionModel;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -113,11 +114,18 @@ fn draw(
             .iter()
             .zip(&pts)
             .filter(|((i, _), _)| outcomes[*i].case.solver == solver)
-            .map(|(_, &p)| Circle::new(p, 5, colour.filled()));
+            .map(|((i, _), &p)| Circle::new(p, 5, marker(colour, &outcomes[*i])));
         chart
             .draw_series(mine)?
             .label(solver.name())
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
+    }
+    if !metric.benchmark().has_walls() {
+        let hollow = BLACK.stroke_width(2);
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
+            .label("hollow: muller2003 (filled: akinci2013)")
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, hollow));
     }
     chart
         .configure_series_labels()
@@ -128,6 +136,18 @@ fn draw(
         .draw()?;
     root.present()?;
     Ok(())
+}
+
+/// A run's marker: filled, or hollow for a drop with Müller's colour field, so that the drop
+/// plots tell the surface tension models apart.
+fn marker(colour: RGBColor, outcome: &Outcome) -> ShapeStyle {
+    let muller = !outcome.case.benchmark.has_walls()
+        && outcome.case.surface_tension == SurfaceTensionModel::Muller2003;
+    if muller {
+        colour.stroke_width(2)
+    } else {
+        colour.filled()
+    }
 }
 
 /// A tick label with three significant digits at most: plotters' own printed 0.1 + 0.2's

@@ -3,11 +3,13 @@
 
 use crate::pareto::best_within;
 use crate::stability::{CriticalCfl, Stepping, Trial, Verdict};
-use crate::{Extent, Metric, Outcome};
+use crate::{Case, Extent, Metric, Outcome};
 use sph_core::boundary::BoundaryModel;
+use sph_core::forces::SurfaceTensionModel;
 use sph_core::kernel::SmoothingKernel;
 use sph_core::pressure::MAX_PBF_CFL;
 use sph_core::timestep::MAX_ACOUSTIC_CFL;
+use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -27,7 +29,7 @@ pub struct Findings {
     pub pbf: Vec<Trial>,
 }
 
-const COLUMNS: [&str; 16] = [
+const COLUMNS: [&str; 20] = [
     "label",
     "benchmark",
     "resolution",
@@ -36,6 +38,10 @@ const COLUMNS: [&str; 16] = [
     "support_ratio",
     "boundary",
     "kernel",
+    "surface_tension",
+    "viscosity_pa_s",
+    "no_slip",
+    "depth_over_a",
     "particles",
     "spacing_m",
     "simulated_s",
@@ -53,6 +59,18 @@ fn kernel_name(k: Option<SmoothingKernel>) -> &'static str {
         Some(SmoothingKernel::CubicSpline) => "cubic_spline",
         Some(SmoothingKernel::WendlandC2) => "wendland_c2",
     }
+}
+
+/// The drops' surface tension model; empty for the walled benchmarks, which have none.
+fn tension_name(c: &Case) -> String {
+    if c.benchmark.has_walls() {
+        return String::new();
+    }
+    match c.surface_tension {
+        SurfaceTensionModel::Muller2003 => "muller2003",
+        SurfaceTensionModel::Akinci2013 => "akinci2013",
+    }
+    .to_string()
 }
 
 fn boundary_name(b: BoundaryModel) -> &'static str {
@@ -86,6 +104,10 @@ fn row(o: &Outcome) -> Vec<String> {
         c.support_ratio.to_string(),
         boundary_name(c.boundary).to_string(),
         kernel_name(c.kernel).to_string(),
+        tension_name(c),
+        c.viscosity.map_or(String::new(), |mu| mu.to_string()),
+        c.no_slip.to_string(),
+        c.depth.map_or(String::new(), |k| k.to_string()),
         o.particles.to_string(),
         o.spacing.to_string(),
         o.simulated.to_string(),
@@ -148,6 +170,73 @@ pub fn points(outcomes: &[Outcome], metric: Metric) -> Vec<(usize, (f64, f64))> 
         .enumerate()
         .filter_map(|(i, o)| Some((i, (o.wall_per_simulated(), *o.metrics.get(&metric)?))))
         .collect()
+}
+
+/// The drops' interior pressure fitted across resolutions as `p/(2σ/R) = a + b R/d` for each
+/// surface tension model and solver at the default knobs: `a` is the share of Laplace's pressure
+/// that scales with the curvature (1 for `σ` the fluid's), and `2b σ/d` a pressure the model
+/// adds whatever the curvature (a flat surface's binding, growing as the spacing shrinks).
+fn laplace_fit(s: &mut String, outcomes: &[Outcome]) {
+    let mut series: BTreeMap<(String, &'static str), Vec<(f64, f64)>> = BTreeMap::new();
+    for o in outcomes {
+        let c = &o.case;
+        let default = c.cfl == 0.4 && c.support_ratio == 2.0 && c.kernel.is_none();
+        if let (true, Some(&ratio)) = (default, o.metrics.get(&Metric::LaplaceRatio)) {
+            let key = (tension_name(c), c.solver.name());
+            series
+                .entry(key)
+                .or_default()
+                .push((f64::from(c.resolution), ratio));
+        }
+    }
+    series.retain(|_, points| points.len() >= 3);
+    if series.is_empty() {
+        return;
+    }
+    s.push_str(
+        "## The drops' pressure: Laplace's share and a binding
+
+",
+    );
+    s.push_str(
+        "The settled drop's interior pressure over `2σ/R`, fitted across resolutions as \
+         `a + b R/d`: `a` is the part that follows the curvature (1 when `σ` is the fluid's), \
+         `2b σ/d` a pressure added whatever the curvature (it holds a flat surface too).\n\n",
+    );
+    s.push_str("| model | solver | R/d | p/(2σ/R) | a | binding (σ/d) | fit RMS |\n");
+    s.push_str("|---|---|---|---|---:|---:|---:|\n");
+    for ((model, solver), points) in &series {
+        let (a, b, rms) = line_fit(points);
+        let at = |f: fn(&(f64, f64)) -> String| points.iter().map(f).collect::<Vec<_>>().join(", ");
+        let _ = writeln!(
+            s,
+            "| {model} | {solver} | {} | {} | {a:.2} | {:.2} | {rms:.2} |",
+            at(|p| format!("{}", p.0)),
+            at(|p| format!("{:.2}", p.1)),
+            2.0 * b
+        );
+    }
+    s.push('\n');
+}
+
+/// The least-squares line `y = a + b x` through `points`, and its RMS residual.
+fn line_fit(points: &[(f64, f64)]) -> (f64, f64, f64) {
+    let n = points.len() as f64;
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(x, y), p| (x + p.0 / n, y + p.1 / n));
+    let (sxx, sxy) = points.iter().fold((0.0, 0.0), |(xx, xy), p| {
+        (xx + (p.0 - sx).powi(2), xy + (p.0 - sx) * (p.1 - sy))
+    });
+    let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let a = sy - b * sx;
+    let rms = (points
+        .iter()
+        .map(|p| (p.1 - a - b * p.0).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    (a, b, rms)
 }
 
 fn recommendations(s: &mut String, outcomes: &[Outcome]) {
@@ -366,9 +455,10 @@ fn every_run(s: &mut String, outcomes: &[Outcome]) {
 pub fn markdown(f: &Findings, plots: &[(Metric, PathBuf)]) -> String {
     let mut s = format!(
         "# sphfluid study ({})\n\n{} runs on {} threads. Knobs: resolution (three levels per \
-         benchmark), solver (Müller's gas soft and stiff, Tait, DFSPH loose and tight), CFL \
-         factor, support radius `h/d`, boundary model, density kernel (Wendland C2 unless the \
-         setting names another); each benchmark's settings, metrics and \
+         benchmark, four for the oscillating drop), solver (Müller's gas soft and stiff, Tait, \
+         DFSPH loose and tight, PBF), CFL factor, support radius `h/d`, boundary model, density \
+         kernel (Wendland C2 unless the setting names another), surface tension model (the \
+         drops); each benchmark's settings, metrics and \
          protocols are documented in `sph_study`. All accumulation is f32 with f64 \
          energies and moments; there is no other precision choice to sweep.\n\n",
         match f.extent {
@@ -379,6 +469,7 @@ pub fn markdown(f: &Findings, plots: &[(Metric, PathBuf)]) -> String {
         rayon::current_num_threads()
     );
     recommendations(&mut s, &f.outcomes);
+    laplace_fit(&mut s, &f.outcomes);
     s.push_str("## Pareto plots\n\n");
     for (metric, path) in plots {
         let name = path.file_name().map_or("".into(), |n| n.to_string_lossy());
@@ -392,6 +483,16 @@ pub fn markdown(f: &Findings, plots: &[(Metric, PathBuf)]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_line_fit_recovers_a_line() {
+        let points = [(5.0, 2.0), (7.0, 2.6), (10.0, 3.5), (14.0, 4.7)];
+        let (a, b, rms) = line_fit(&points);
+        assert!(
+            (a - 0.5).abs() < 1e-9 && (b - 0.3).abs() < 1e-9 && rms < 1e-9,
+            "{a} {b}"
+        );
+    }
 
     #[test]
     fn budgets_cover_every_decade_of_cost() {

@@ -3,7 +3,7 @@
 
 use crate::report::Findings;
 use crate::stability;
-use crate::{Case, Extent, Outcome, grid, measure, plot, report, run_case};
+use crate::{Benchmark, Case, Extent, Outcome, grid, measure, plot, report, run_case};
 use peak_alloc::PeakAlloc;
 use sph_core::SphError;
 use std::path::{Path, PathBuf};
@@ -21,18 +21,22 @@ pub fn run_case_measured(case: &Case, allocator: &PeakAlloc) -> Result<Outcome, 
     })
 }
 
-/// Runs the grid of `extent` (and the stability sweeps if `stability`), calling `progress` with
-/// each finished run's index, the count and the run, and writes the files into `out`; returns
-/// the report's path.
+/// Runs the grid of `extent` (only the cases of `benchmarks`, or all when it is empty, and the
+/// stability sweeps if `stability`), calling `progress` with each finished run's index, the
+/// count and the run, and writes the files into `out`; returns the report's path.
 pub fn run_study(
     extent: Extent,
+    benchmarks: &[Benchmark],
     stability: bool,
     out: &Path,
     allocator: &PeakAlloc,
     mut progress: impl FnMut(usize, usize, &Outcome),
 ) -> Result<PathBuf, StudyError> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let cases = grid(extent);
+    let mut cases = grid(extent);
+    if !benchmarks.is_empty() {
+        cases.retain(|c| benchmarks.contains(&c.benchmark));
+    }
     let mut outcomes = Vec::with_capacity(cases.len());
     for (i, case) in cases.iter().enumerate() {
         let outcome = run_case_measured(case, allocator)?;

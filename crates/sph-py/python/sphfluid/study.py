@@ -8,12 +8,13 @@ executor for a cluster).
 >>> with ProcessPoolExecutor(2) as pool:
 ...     results = sphfluid.study(cases, executor=pool)
 >>> sorted(results[0]["metrics"])
-['front_past_ritter', 'front_rms', 'height_rms']
+['front_bias', 'front_past_ritter', 'front_rms', 'height_rms']
 
 Each case is a dict with ``benchmark``, ``resolution``, ``solver``, ``cfl``, ``support_ratio``,
-``boundary``, ``surface_tension`` and ``kernel`` (``None`` for the default); each result a dict with the case, ``particles``,
+``boundary``, ``surface_tension``, ``kernel`` (``None`` for the default), ``viscosity`` (Pa·s, ``None`` for the
+benchmark's), ``no_slip`` and ``depth`` (the dam break's tank depth over its column width, ``None`` for a slab); each result a dict with the case, ``particles``,
 ``spacing``, ``simulated`` (s), ``steps``, ``wall_seconds``, ``peak_memory_bytes``,
-``metrics`` (name to error) and ``failure``, plus ``wall_per_simulated`` and
+``metrics`` (name to error; ``front_bias`` is signed) and ``failure``, plus ``wall_per_simulated`` and
 ``particle_steps_per_second``. Runs are deterministic: everything but the three costs is the
 same however and wherever a case runs.
 """
@@ -96,7 +97,7 @@ def write_csv(results: List[Dict[str, Any]], path: Union[str, "os.PathLike[str]"
     """Writes one row per result: the case's knobs, the costs, then every metric."""
     metrics = sorted({m for r in results for m in r["metrics"]})
     knobs = ["benchmark", "resolution", "solver", "cfl", "support_ratio", "boundary"]
-    knobs += ["surface_tension", "kernel"]
+    knobs += ["surface_tension", "kernel", "viscosity", "no_slip", "depth"]
     columns = knobs + ["particles", "steps", "simulated"] + list(COST_KEYS) + metrics
     folder = os.path.dirname(os.fspath(path))
     if folder:
