@@ -94,7 +94,10 @@ fn draw(
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(70)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        .build_cartesian_2d(
+            (x0..x1).log_scale().with_key_points(log_ticks(x0, x1)),
+            (y0..y1).log_scale().with_key_points(log_ticks(y0, y1)),
+        )?;
     chart
         .configure_mesh()
         .x_desc("wall-clock seconds per simulated second")
@@ -150,6 +153,28 @@ fn marker(colour: RGBColor, outcome: &Outcome) -> ShapeStyle {
     }
 }
 
+/// Where a logarithmic axis from `lo` to `hi` is labelled: 1, 2 and 5 in every decade over at
+/// most two and a half decades, 1 and 3 up to five, powers of ten beyond (plotters' own choice
+/// left an axis from 0.02 to 0.3 with no label below 0.1).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return Vec::new();
+    }
+    let decades = (hi / lo).log10();
+    let steps: &[f64] = if decades <= 2.5 {
+        &[1.0, 2.0, 5.0]
+    } else if decades <= 5.0 {
+        &[1.0, 3.0]
+    } else {
+        &[1.0]
+    };
+    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    (first..=last)
+        .flat_map(|e| steps.iter().map(move |s| s * 10f64.powi(e)))
+        .filter(|&v| v >= lo && v <= hi)
+        .collect()
+}
+
 /// A tick label with three significant digits at most: plotters' own printed 0.1 + 0.2's
 /// seventeen ("0.30000000000000004"), which the label area cut to "0000000004".
 fn tick(v: f64) -> String {
@@ -187,7 +212,18 @@ fn save_png(path: &Path, rgb: &[u8]) -> Result<(), PlotError> {
 
 #[cfg(test)]
 mod tests {
-    use super::tick;
+    use super::{log_ticks, tick};
+
+    /// The study's front plot spanned 0.02 to 0.3 and was labelled only at 0.1, 0.2 and 0.3.
+    #[test]
+    fn log_axes_are_labelled_in_every_decade() {
+        let ticks = log_ticks(0.02, 0.35);
+        let labels: Vec<String> = ticks.iter().map(|&v| super::tick(v)).collect();
+        assert_eq!(labels, ["0.02", "0.05", "0.1", "0.2"]);
+        assert_eq!(log_ticks(0.5, 200.0), [1.0, 3.0, 10.0, 30.0, 100.0]);
+        assert_eq!(log_ticks(1e-6, 1e3).len(), 10);
+        assert!(log_ticks(1.0, 1.0).is_empty());
+    }
 
     /// The study's front plot labelled its top tick "0000000004": 0.1 + 0.2 printed in full.
     #[test]
