@@ -21,8 +21,9 @@ pub struct Settings {
     pub benchmark: Vec<BenchmarkName>,
 }
 
-/// A benchmark as `--benchmark` names it.
+/// A benchmark as `--benchmark` names it: as the study's files do (`dam_break`, `cube_to_sphere`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[value(rename_all = "snake_case")]
 pub enum BenchmarkName {
     DamBreak,
     Hydrostatic,

@@ -62,3 +62,49 @@ fn the_quick_study_writes_its_tables_and_plots() {
     assert_eq!(outcomes.len(), cases.len());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// `--benchmark` runs that benchmark's cases only, named as the study's files name it; an
+/// unknown name is refused with the list of names.
+#[test]
+fn the_study_runs_only_the_benchmark_it_is_given() {
+    let out = std::env::temp_dir().join(format!("sphfluid-study-one-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = Command::new(env!("CARGO_BIN_EXE_sphfluid"))
+        .args([
+            "study",
+            "--quick",
+            "--no-stability",
+            "--benchmark",
+            "hydrostatic",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let expected = sph_study::grid(sph_study::Extent::Quick)
+        .iter()
+        .filter(|c| c.benchmark == sph_study::Benchmark::Hydrostatic)
+        .count();
+    let mut reader = csv::Reader::from_path(out.join("study.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), expected);
+    assert!(rows.iter().all(|r| &r[1] == "hydrostatic"), "{rows:?}");
+    assert!(!out.join("pareto_front_rms.png").exists());
+    let _ = std::fs::remove_dir_all(&out);
+
+    let bogus = Command::new(env!("CARGO_BIN_EXE_sphfluid"))
+        .args(["study", "--benchmark", "dam-break"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&bogus.stderr);
+    assert!(!bogus.status.success());
+    assert!(
+        said.contains("dam_break") && said.contains("cube_to_sphere"),
+        "{said}"
+    );
+}

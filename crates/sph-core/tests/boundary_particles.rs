@@ -265,19 +265,25 @@ fn no_slip_walls_hold_back_a_sliding_layer() {
     );
 }
 
-/// No-slip walls need boundary particles: with the projection the scene says so.
+/// No-slip walls need boundary particles and a viscosity to hold with: with the projection, or
+/// with μ = 0, the scene says so.
 #[test]
-fn no_slip_walls_without_boundary_particles_are_refused() {
-    let scene = Scene {
-        viscosity: Some(sph_core::forces::Viscosity {
-            mu: 0.001,
-            no_slip: true,
-        }),
-        blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.1))],
-        colliders: vec![Collider::tank(Vec3::ZERO, Vec3::splat(0.2))],
-        boundary: BoundaryModel::Collide,
-        ..Scene::default()
-    };
-    let error = Simulation::new(scene).unwrap_err().to_string();
-    assert!(error.contains("viscosity.no_slip"), "{error}");
+fn no_slip_walls_are_refused_where_they_would_hold_nothing() {
+    for (mu, boundary) in [
+        (0.001, BoundaryModel::Collide),
+        (0.0, BoundaryModel::Particles),
+    ] {
+        let scene = Scene {
+            viscosity: Some(sph_core::forces::Viscosity { mu, no_slip: true }),
+            blocks: vec![Block::cuboid(Vec3::ZERO, Vec3::splat(0.1))],
+            colliders: vec![Collider::tank(Vec3::ZERO, Vec3::splat(0.2))],
+            boundary,
+            ..Scene::default()
+        };
+        let error = Simulation::new(scene).unwrap_err().to_string();
+        assert!(
+            error.contains("viscosity.no_slip"),
+            "{mu} {boundary:?}: {error}"
+        );
+    }
 }

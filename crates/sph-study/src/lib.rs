@@ -261,6 +261,17 @@ impl Case {
             if self.benchmark != Benchmark::DamBreak {
                 p.push("case.depth", "applies to the dam break only");
             }
+            // A tank shallower than two spacings has no room for the column's particles.
+            let least = 2.0 / self.resolution.max(1) as f32;
+            if depth.is_finite() && depth < least {
+                p.push(
+                    "case.depth",
+                    format!(
+                        "must be at least two spacings at resolution {}, {least}, got {depth}",
+                        self.resolution
+                    ),
+                );
+            }
         }
     }
 
@@ -719,60 +730,72 @@ mod tests {
             assert!(error.contains(field), "{case}: {error}");
         };
         let drop = Case::new(Benchmark::Droplet, 7, Solver::Tait);
-        refused(
-            Case {
-                no_slip: true,
-                ..drop
-            },
-            "case.no_slip",
-        );
-        refused(
-            Case {
-                viscosity: Some(0.001),
-                ..drop
-            },
-            "case.viscosity",
-        );
         let pbf = Case::new(Benchmark::DamBreak, 12, Solver::Pbf);
-        refused(
-            Case {
-                no_slip: true,
-                ..pbf
-            },
-            "case.no_slip",
-        );
         let collide = Case {
             boundary: BoundaryModel::Collide,
             ..base
         };
-        refused(
-            Case {
-                no_slip: true,
-                ..collide
-            },
-            "case.no_slip",
-        );
         let tank = Case::new(Benchmark::Hydrostatic, 8, Solver::Tait);
-        refused(
-            Case {
-                depth: Some(1.0),
-                ..tank
-            },
-            "case.depth",
-        );
-        refused(
-            Case {
-                depth: Some(0.0),
-                ..base
-            },
-            "case.depth",
-        );
-        refused(
-            Case {
-                viscosity: Some(f32::NAN),
-                ..base
-            },
-            "case.viscosity",
-        );
+        for (case, field) in [
+            (
+                Case {
+                    no_slip: true,
+                    ..drop
+                },
+                "case.no_slip",
+            ),
+            (
+                Case {
+                    viscosity: Some(0.001),
+                    ..drop
+                },
+                "case.viscosity",
+            ),
+            (
+                Case {
+                    no_slip: true,
+                    ..pbf
+                },
+                "case.no_slip",
+            ),
+            (
+                Case {
+                    no_slip: true,
+                    ..collide
+                },
+                "case.no_slip",
+            ),
+            (
+                Case {
+                    depth: Some(1.0),
+                    ..tank
+                },
+                "case.depth",
+            ),
+            (
+                Case {
+                    depth: Some(0.0),
+                    ..base
+                },
+                "case.depth",
+            ),
+            // Under two spacings at a/d = 12 (one spacing is 0.083 a).
+            (
+                Case {
+                    depth: Some(0.1),
+                    ..base
+                },
+                "case.depth",
+            ),
+            (
+                Case {
+                    viscosity: Some(f32::NAN),
+                    ..base
+                },
+                "viscosity",
+            ),
+        ] {
+            refused(case, field);
+        }
     }
 }

@@ -113,11 +113,15 @@ fn draw(
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     for solver in Solver::ALL {
         let colour = colour(solver);
-        let mine = found
+        let mine: Vec<_> = found
             .iter()
             .zip(&pts)
             .filter(|((i, _), _)| outcomes[*i].case.solver == solver)
-            .map(|((i, _), &p)| Circle::new(p, 5, marker(colour, &outcomes[*i])));
+            .map(|((i, _), &p)| Circle::new(p, 5, marker(colour, &outcomes[*i])))
+            .collect();
+        if mine.is_empty() {
+            continue;
+        }
         chart
             .draw_series(mine)?
             .label(solver.name())
@@ -135,7 +139,7 @@ fn draw(
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(legend_corner(&pts, (x0, x1), (y0, y1)))
         .draw()?;
     root.present()?;
     Ok(())
@@ -151,6 +155,29 @@ fn marker(colour: RGBColor, outcome: &Outcome) -> ShapeStyle {
     } else {
         colour.filled()
     }
+}
+
+/// The corner of the plot with the fewest points under where the legend goes (a third of the
+/// width and of the height, on log axes), so that the legend hides as few runs as it can.
+fn legend_corner(pts: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    let share = |v: f64, (lo, hi): (f64, f64)| (v / lo).ln() / (hi / lo).ln();
+    let under = |right: bool, top: bool| {
+        pts.iter()
+            .filter(|p| {
+                let (u, w) = (share(p.0, x), share(p.1, y));
+                (if right { u > 0.6 } else { u < 0.4 }) && (if top { w > 0.6 } else { w < 0.4 })
+            })
+            .count()
+    };
+    [
+        (SeriesLabelPosition::UpperRight, under(true, true)),
+        (SeriesLabelPosition::UpperLeft, under(false, true)),
+        (SeriesLabelPosition::LowerRight, under(true, false)),
+        (SeriesLabelPosition::LowerLeft, under(false, false)),
+    ]
+    .into_iter()
+    .min_by_key(|&(_, n)| n)
+    .map_or(SeriesLabelPosition::UpperRight, |(corner, _)| corner)
 }
 
 /// Where a logarithmic axis from `lo` to `hi` is labelled: 1, 2 and 5 in every decade over at

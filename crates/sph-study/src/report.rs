@@ -455,7 +455,7 @@ fn every_run(s: &mut String, outcomes: &[Outcome]) {
 pub fn markdown(f: &Findings, plots: &[(Metric, PathBuf)]) -> String {
     let mut s = format!(
         "# sphfluid study ({})\n\n{} runs on {} threads. Knobs: resolution (three levels per \
-         benchmark, four for the oscillating drop), solver (Müller's gas soft and stiff, Tait, \
+         benchmark, four for the oscillating drop in the full study), solver (Müller's gas soft and stiff, Tait, \
          DFSPH loose and tight, PBF), CFL factor, support radius `h/d`, boundary model, density \
          kernel (Wendland C2 unless the setting names another), surface tension model (the \
          drops); each benchmark's settings, metrics and \

@@ -18,7 +18,8 @@ pub struct Viscosity {
     pub mu: f32,
     /// Whether the walls hold the fluid back with the same viscosity (no-slip walls): each
     /// boundary sample adds `μ Ψ_b (v_b − v_i)/ρ₀ ∇²W_visc`. Only with boundary particles
-    /// (`boundary = "particles"`); free-slip walls by default.
+    /// (`boundary = "particles"`) and `μ > 0`; free-slip walls by default. The force the walls
+    /// report (`collider_forces`) is their pressure's only, without this drag.
     #[serde(default)]
     pub no_slip: bool,
 }

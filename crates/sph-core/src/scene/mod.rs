@@ -253,6 +253,12 @@ impl Scene {
     fn validate_terms(&self, p: &mut Problems) {
         if let Some(v) = &self.viscosity {
             v.validate(p);
+            if v.no_slip && v.mu == 0.0 {
+                p.push(
+                    "viscosity.no_slip",
+                    "holds the fluid with the viscosity mu, which is 0; set mu or leave no_slip out",
+                );
+            }
             if v.no_slip && self.boundary == BoundaryModel::Collide {
                 p.push(
                     "viscosity.no_slip",

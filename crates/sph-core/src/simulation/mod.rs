@@ -207,9 +207,9 @@ impl Simulation {
     }
 
     /// The force in newtons the fluid exerted on each collider during the last step, through
-    /// its boundary particles (the pressure the walls felt; [`BoundaryModel::Particles`] only:
-    /// with `collide` the fluid exerts no force and every entry is zero). A tank holding still
-    /// water feels the water's weight.
+    /// its boundary particles (the pressure the walls felt, without the drag of no-slip walls;
+    /// [`BoundaryModel::Particles`] only: with `collide` the fluid exerts no force and every
+    /// entry is zero). A tank holding still water feels the water's weight.
     pub fn collider_forces(&self) -> &[Vec3] {
         &self.collider_forces
     }
