@@ -16,30 +16,24 @@ pub struct Settings {
     /// Skip the stability sweeps (their tables are then missing from study.md).
     #[arg(long)]
     pub no_stability: bool,
-    /// Run only this benchmark's cases (repeat for several; all when absent).
-    #[arg(long, value_enum)]
-    pub benchmark: Vec<BenchmarkName>,
+    /// Run only this benchmark's cases (dam_break, hydrostatic, droplet or cube_to_sphere, as
+    /// the study's files name them; repeat for several; all when absent).
+    #[arg(long, value_parser = benchmark)]
+    pub benchmark: Vec<Benchmark>,
 }
 
-/// A benchmark as `--benchmark` names it: as the study's files do (`dam_break`, `cube_to_sphere`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-#[value(rename_all = "snake_case")]
-pub enum BenchmarkName {
-    DamBreak,
-    Hydrostatic,
-    Droplet,
-    CubeToSphere,
-}
-
-impl From<BenchmarkName> for Benchmark {
-    fn from(b: BenchmarkName) -> Self {
-        match b {
-            BenchmarkName::DamBreak => Self::DamBreak,
-            BenchmarkName::Hydrostatic => Self::Hydrostatic,
-            BenchmarkName::Droplet => Self::Droplet,
-            BenchmarkName::CubeToSphere => Self::CubeToSphere,
-        }
-    }
+/// The benchmark `name` names, or what the names are.
+fn benchmark(name: &str) -> Result<Benchmark, String> {
+    Benchmark::ALL
+        .into_iter()
+        .find(|b| b.name() == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = Benchmark::ALL.iter().map(|b| b.name()).collect();
+            format!(
+                "no benchmark is called {name:?}; the benchmarks are {}",
+                names.join(", ")
+            )
+        })
 }
 
 /// Runs the study and writes its files; returns the report's path.
@@ -49,10 +43,9 @@ pub fn run(settings: &Settings) -> Result<PathBuf, sph_study::StudyError> {
     } else {
         Extent::Full
     };
-    let benchmarks: Vec<Benchmark> = settings.benchmark.iter().map(|&b| b.into()).collect();
     sph_study::run_study(
         extent,
-        &benchmarks,
+        &settings.benchmark,
         !settings.no_stability,
         &settings.out,
         &crate::ALLOCATOR,

@@ -3,8 +3,9 @@
 //!
 //! The oscillating drop starts as a lattice sphere left to settle for one Rayleigh period. Over
 //! the second half of that period the pressure of the particles within `R/2` of its centre is
-//! averaged (twenty samples) and compared with Laplace's `2σ/R`. Its velocities are then replaced by the n = 2 potential flow `v = A(−x, −y, 2z)`,
-//! `A = εω_R/2` (a 10 % surface displacement). Its deformation
+//! averaged (twenty samples) and compared with Laplace's `2σ/R`. Its velocities are then
+//! replaced by the n = 2 potential flow `v = A(−x, −y, 2z)`, `A = εω_R/2` (a 10 % surface
+//! displacement). Its deformation
 //! `D = ⟨z² − (x² + y²)/2⟩` about the centre of mass is sampled forty times a period; the
 //! frequency is π over the mean interval between its extrema (which a damped oscillation
 //! keeps, whatever its decay and offset). Rayleigh's `ω_R² = 8σ/(ρ₀R³)` uses the radius of the simulated volume `N d³`.

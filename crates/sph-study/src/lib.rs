@@ -280,13 +280,10 @@ impl Case {
     /// kernel (`…/particles/cubic_spline`), the viscosity (`…/mu0.001`), no-slip walls
     /// (`…/noslip`) and the dam break's depth (`…/depth1`).
     pub fn label(&self) -> String {
-        let boundary = match (self.benchmark.has_walls(), self.boundary) {
-            (true, BoundaryModel::Collide) => "collide",
-            (true, BoundaryModel::Particles) => "particles",
-            (false, _) => match self.surface_tension {
-                SurfaceTensionModel::Muller2003 => "muller2003",
-                SurfaceTensionModel::Akinci2013 => "akinci2013",
-            },
+        let boundary = match (self.surface_tension_name(), self.boundary) {
+            (Some(model), _) => model,
+            (None, BoundaryModel::Collide) => "collide",
+            (None, BoundaryModel::Particles) => "particles",
         };
         let kernel = match self.kernel {
             None => "",
@@ -308,6 +305,18 @@ impl Case {
             self.support_ratio,
             boundary
         )
+    }
+
+    /// The drops' surface tension model as files name it; `None` for the walled benchmarks,
+    /// which have none.
+    pub fn surface_tension_name(&self) -> Option<&'static str> {
+        if self.benchmark.has_walls() {
+            return None;
+        }
+        Some(match self.surface_tension {
+            SurfaceTensionModel::Muller2003 => "muller2003",
+            SurfaceTensionModel::Akinci2013 => "akinci2013",
+        })
     }
 
     /// The scene this case runs.

@@ -1,5 +1,6 @@
 //! One Pareto plot per accuracy metric: error against cost, every run a point coloured by
-//! solver (hollow for the drops with Müller's colour field), the frontier drawn through the runs no other beats.
+//! solver (hollow for the drops with Müller's colour field), the frontier drawn through the
+//! runs no other beats.
 
 use crate::pareto::frontier;
 use crate::report::points;

@@ -5,7 +5,6 @@ use crate::pareto::best_within;
 use crate::stability::{CriticalCfl, Stepping, Trial, Verdict};
 use crate::{Case, Extent, Metric, Outcome};
 use sph_core::boundary::BoundaryModel;
-use sph_core::forces::SurfaceTensionModel;
 use sph_core::kernel::SmoothingKernel;
 use sph_core::pressure::MAX_PBF_CFL;
 use sph_core::timestep::MAX_ACOUSTIC_CFL;
@@ -61,18 +60,6 @@ fn kernel_name(k: Option<SmoothingKernel>) -> &'static str {
     }
 }
 
-/// The drops' surface tension model; empty for the walled benchmarks, which have none.
-fn tension_name(c: &Case) -> String {
-    if c.benchmark.has_walls() {
-        return String::new();
-    }
-    match c.surface_tension {
-        SurfaceTensionModel::Muller2003 => "muller2003",
-        SurfaceTensionModel::Akinci2013 => "akinci2013",
-    }
-    .to_string()
-}
-
 fn boundary_name(b: BoundaryModel) -> &'static str {
     match b {
         BoundaryModel::Collide => "collide",
@@ -104,7 +91,7 @@ fn row(o: &Outcome) -> Vec<String> {
         c.support_ratio.to_string(),
         boundary_name(c.boundary).to_string(),
         kernel_name(c.kernel).to_string(),
-        tension_name(c),
+        c.surface_tension_name().unwrap_or_default().to_string(),
         c.viscosity.map_or(String::new(), |mu| mu.to_string()),
         c.no_slip.to_string(),
         c.depth.map_or(String::new(), |k| k.to_string()),
@@ -177,12 +164,18 @@ pub fn points(outcomes: &[Outcome], metric: Metric) -> Vec<(usize, (f64, f64))> 
 /// that scales with the curvature (1 for `σ` the fluid's), and `2b σ/d` a pressure the model
 /// adds whatever the curvature (a flat surface's binding, growing as the spacing shrinks).
 fn laplace_fit(s: &mut String, outcomes: &[Outcome]) {
-    let mut series: BTreeMap<(String, &'static str), Vec<(f64, f64)>> = BTreeMap::new();
+    let mut series: BTreeMap<(&str, &str), Vec<(f64, f64)>> = BTreeMap::new();
     for o in outcomes {
         let c = &o.case;
-        let default = c.cfl == 0.4 && c.support_ratio == 2.0 && c.kernel.is_none();
-        if let (true, Some(&ratio)) = (default, o.metrics.get(&Metric::LaplaceRatio)) {
-            let key = (tension_name(c), c.solver.name());
+        let default = Case {
+            surface_tension: c.surface_tension,
+            ..Case::new(c.benchmark, c.resolution, c.solver)
+        };
+        if let (true, Some(&ratio)) = (*c == default, o.metrics.get(&Metric::LaplaceRatio)) {
+            let key = (
+                c.surface_tension_name().unwrap_or_default(),
+                c.solver.name(),
+            );
             series
                 .entry(key)
                 .or_default()
