@@ -105,6 +105,7 @@ fn phases(c: &mut Criterion) {
                 artificial: None,
                 surface_tension: tension,
                 normals: &[],
+                surface_accelerations: &[],
                 rest_density: sim.resolution().rest_density,
                 gravity: sim.scene().gravity,
                 interaction: None,

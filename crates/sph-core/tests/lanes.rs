@@ -134,6 +134,7 @@ fn the_lane_pass_equals_the_scalar_pass_up_to_rounding() {
             artificial,
             surface_tension: None,
             normals: &[],
+            surface_accelerations: &[],
             rest_density: r.rest_density,
             gravity: Vec3::ZERO,
             interaction: None,

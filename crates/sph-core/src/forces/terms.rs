@@ -72,6 +72,8 @@ pub(crate) struct Constants<'a, K> {
     pub gamma_m: f32,
     /// Akinci's normals ([`crate::forces::surface_tension::akinci2013::normals`]).
     pub normals: &'a [Vec3],
+    /// The continuum surface force's accelerations, m/s².
+    pub surface_accelerations: &'a [Vec3],
 }
 
 /// A pressure force: its pair term (one pair, and eight at once) and the walls' push.

@@ -6,7 +6,7 @@ use super::Simulation;
 use super::workspace::Workspace;
 use crate::error::{Result, SphError};
 use crate::forces::SurfaceTensionModel;
-use crate::forces::surface_tension::akinci2013;
+use crate::forces::surface_tension::{akinci2013, brackbill1992};
 use crate::kernel::Kernels;
 use crate::math::Vec3;
 use crate::neighbour::permute;
@@ -79,6 +79,19 @@ impl Stages for Simulation {
                 &mut ws.normals,
             );
         }
+        if let Some(s) = self.scene.surface_tension
+            && s.model == SurfaceTensionModel::Brackbill1992
+        {
+            ws.brackbill.compute(brackbill1992::State {
+                lists: &ws.lists,
+                x: &ws.positions,
+                rho: &ws.densities,
+                kernels: &self.kernels,
+                spacing: r.spacing,
+                volume: r.mass / r.rest_density,
+                sigma: s.sigma,
+            });
+        }
         ws.p_over_rho2.resize(ws.positions.len(), 0.0);
         // Only a pressure term reads p/ρ²: DFSPH's pass, which has none, leaves it unread.
         if pressure.is_some() {
@@ -103,6 +116,7 @@ impl Stages for Simulation {
             }),
             surface_tension: self.scene.surface_tension,
             normals: &ws.normals,
+            surface_accelerations: &ws.brackbill.accelerations,
             rest_density: r.rest_density,
             gravity: self.scene.gravity,
             interaction: self.scene.interaction.map(|i| i.at(self.time)),

@@ -1,5 +1,6 @@
 //! The private scratch of a simulation: grid, neighbour lists and per-step arrays, reused.
 
+use crate::forces::surface_tension::brackbill1992;
 use crate::math::{Pose, Vec3};
 use crate::neighbour::{NeighbourGrid, NeighbourLists};
 use crate::solver::dfsph::Scratch;
@@ -22,6 +23,8 @@ pub(crate) struct Workspace {
     pub accelerations: Vec<Vec3>,
     /// Akinci's surface normals, when that surface tension is on.
     pub normals: Vec<Vec3>,
+    /// The continuum surface force's arrays, when that surface tension is on.
+    pub brackbill: brackbill1992::Scratch,
     /// The integrated state, swapped in when the step succeeds.
     pub next_positions: Vec<Vec3>,
     pub next_velocities: Vec<Vec3>,

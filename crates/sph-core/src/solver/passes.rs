@@ -6,6 +6,7 @@ use super::PressureModel;
 pub use crate::boundary::BoundaryView;
 use crate::boundary::{Boundary, akinci2012};
 use crate::forces::surface_tension::akinci2013::Akinci2013;
+use crate::forces::surface_tension::brackbill1992::Brackbill1992;
 use crate::forces::surface_tension::muller2003_colour_field::Muller2003ColourField;
 use crate::forces::terms::{
     Constants, LaneSums, Neighbour, Neighbours, Off, Own, PressureTerm, Sums, SurfaceTerm,
@@ -122,6 +123,8 @@ pub struct ForceInputs<'a> {
     pub surface_tension: Option<SurfaceTension>,
     /// Akinci's normals `h Σ m/ρ_j ∇W_poly6`; read only with that model.
     pub normals: &'a [Vec3],
+    /// The continuum surface force's accelerations (m/s²); read only with that model.
+    pub surface_accelerations: &'a [Vec3],
     /// Rest density `ρ₀`, kg/m³.
     pub rest_density: f32,
     /// Gravity, m/s².
@@ -156,6 +159,7 @@ fn with_viscosity<P: PressureTerm, V: ViscosityTerm>(input: &ForceInputs, out: &
             with_kernel::<P, V, Muller2003ColourField>(input, out)
         }
         Some(SurfaceTensionModel::Akinci2013) => with_kernel::<P, V, Akinci2013>(input, out),
+        Some(SurfaceTensionModel::Brackbill1992) => with_kernel::<P, V, Brackbill1992>(input, out),
     }
 }
 
@@ -327,6 +331,7 @@ fn constants<'a, K: PairKernel>(input: &ForceInputs<'a>, density: K) -> Constant
         gamma,
         gamma_m: gamma * input.mass,
         normals: input.normals,
+        surface_accelerations: input.surface_accelerations,
     }
 }
 

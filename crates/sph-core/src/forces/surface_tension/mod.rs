@@ -1,22 +1,24 @@
-//! Surface tension: the colour field of Müller et al. (SCA 2003), eqs. (15)–(19), or the
+//! Surface tension: the colour field of Müller et al. (SCA 2003), eqs. (15)–(19), the
 //! cohesion and curvature forces of Akinci, Akinci & Teschner (*Versatile surface tension and
-//! adhesion for SPH fluids*, SIGGRAPH Asia 2013), one file each with its term of the
-//! acceleration pass; this file holds the settings a scene chooses them with.
+//! adhesion for SPH fluids*, SIGGRAPH Asia 2013), or the continuum surface force of Brackbill,
+//! Kothe & Zemach (J. Comput. Phys. 1992), one file each with its term of the acceleration
+//! pass; this file holds the settings a scene chooses them with.
 
 pub(crate) mod akinci2013;
+pub(crate) mod brackbill1992;
 pub(crate) mod muller2003_colour_field;
 
 use crate::problems::{ABSURD, Problems};
 use serde::{Deserialize, Serialize};
 
-/// Surface tension with coefficient `σ`, by one of two models.
+/// Surface tension with coefficient `σ`, by one of three models.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SurfaceTension {
     /// Surface tension coefficient `σ` in N/m; water is 0.0728.
     pub sigma: f32,
     /// Müller's threshold `l` on `|∇c|` in 1/m below which a particle counts as interior; the
-    /// paper uses 7.065. Unused by Akinci's model.
+    /// paper uses 7.065. Unused by the other models.
     #[serde(default = "default_threshold")]
     pub threshold: f32,
     /// The model; Müller's colour field by default.
@@ -43,6 +45,11 @@ pub enum SurfaceTensionModel {
     /// Conserves momentum. `γ = 8σ/(πρ₀² ∫C(r)r⁴dr)`, the value for which the cohesion's
     /// surface energy of a cut through uniform fluid is `σ`.
     Akinci2013,
+    /// The continuum surface force `σκ∇c/J` of Brackbill et al. (1992), with the curvature
+    /// fitted to the surface band's normals and `J` the colour gradient's sum across a flat
+    /// lattice (`forces/surface_tension/brackbill1992.rs`); its sum over the fluid is removed,
+    /// so momentum is conserved.
+    Brackbill1992,
 }
 
 impl SurfaceTension {
@@ -61,6 +68,15 @@ impl SurfaceTension {
             sigma,
             threshold: default_threshold(),
             model: SurfaceTensionModel::Akinci2013,
+        }
+    }
+
+    /// Brackbill's continuum surface force.
+    pub fn brackbill1992(sigma: f32) -> Self {
+        Self {
+            sigma,
+            threshold: default_threshold(),
+            model: SurfaceTensionModel::Brackbill1992,
         }
     }
 }
