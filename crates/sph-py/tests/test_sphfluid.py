@@ -503,6 +503,30 @@ def test_issue_13_advance_ends_on_its_target_and_every_call_is_bounded(sim):
     assert bounded.diagnostics["steps"] == 10
 
 
+def test_brackbill_surface_tension_from_python_rounds_a_free_cube_and_keeps_its_momentum():
+    cube = {"region": {"type": "box", "min": [0.0, 0.0, 0.0], "max": [0.01, 0.01, 0.01]}}
+    fields = {
+        "fluid": {"spacing": 0.001},
+        "pressure": {"model": "dfsph"},
+        "viscosity": {"mu": 0.005},
+        "surface_tension": {"sigma": 0.0728, "model": "brackbill1992"},
+        "gravity": [0.0, 0.0, 0.0],
+        "blocks": [cube],
+    }
+    s = sphfluid.Simulation(sphfluid.Scene.from_dict(fields))
+    s.advance(0.05)
+    v = s.velocities
+    assert np.isfinite(v).all() and np.abs(v).max() > 1e-3
+    # The force's sum is removed every step: the momentum stays at its start (zero) to the
+    # rounding of float32 sums, far under 1e-6 of N v_max.
+    drift = np.linalg.norm(v.astype(np.float64).sum(axis=0))
+    assert drift < 1e-6 * len(v) * np.linalg.norm(v, axis=1).max()
+    with pytest.raises(sphfluid.ConfigError, match="brackbill1992"):
+        sphfluid.Scene.from_dict(
+            {**fields, "surface_tension": {"sigma": 0.0728, "model": "brackbil"}}
+        )
+
+
 def _cheap_cases():
     """One coarse case per benchmark, with a different solver each."""
     cases = sphfluid.study_cases(quick=True)
