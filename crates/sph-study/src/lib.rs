@@ -316,6 +316,7 @@ impl Case {
         Some(match self.surface_tension {
             SurfaceTensionModel::Muller2003 => "muller2003",
             SurfaceTensionModel::Akinci2013 => "akinci2013",
+            SurfaceTensionModel::Brackbill1992 => "brackbill1992",
         })
     }
 
@@ -684,9 +685,10 @@ fn variations(base: Case) -> Vec<Case> {
 }
 
 /// The surface tension models, each run on the drops.
-pub const SURFACE_TENSION_MODELS: [SurfaceTensionModel; 2] = [
+pub const SURFACE_TENSION_MODELS: [SurfaceTensionModel; 3] = [
     SurfaceTensionModel::Muller2003,
     SurfaceTensionModel::Akinci2013,
+    SurfaceTensionModel::Brackbill1992,
 ];
 
 fn resolutions(benchmark: Benchmark, extent: Extent) -> &'static [u32] {

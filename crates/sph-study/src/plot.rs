@@ -114,19 +114,30 @@ fn draw(
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     for solver in Solver::ALL {
         let colour = colour(solver);
-        let mine: Vec<_> = found
+        let mine: Vec<(&Outcome, (f64, f64))> = found
             .iter()
             .zip(&pts)
-            .filter(|((i, _), _)| outcomes[*i].case.solver == solver)
-            .map(|((i, _), &p)| Circle::new(p, 5, marker(colour, &outcomes[*i])))
+            .map(|((i, _), &p)| (&outcomes[*i], p))
+            .filter(|(o, _)| o.case.solver == solver)
             .collect();
         if mine.is_empty() {
             continue;
         }
+        let (triangles, circles): (Vec<_>, Vec<_>) =
+            mine.into_iter().partition(|(o, _)| brackbill(o));
         chart
-            .draw_series(mine)?
+            .draw_series(
+                circles
+                    .into_iter()
+                    .map(|(o, p)| Circle::new(p, 5, marker(colour, o))),
+            )?
             .label(solver.name())
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
+        chart.draw_series(
+            triangles
+                .into_iter()
+                .map(|(_, p)| TriangleMarker::new(p, 7, colour.filled())),
+        )?;
     }
     if !metric.benchmark().has_walls() {
         let hollow = BLACK.stroke_width(2);
@@ -134,6 +145,10 @@ fn draw(
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
             .label("hollow: muller2003 (filled: akinci2013)")
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, hollow));
+        chart
+            .draw_series(std::iter::empty::<TriangleMarker<(f64, f64), i32>>())?
+            .label("triangle: brackbill1992")
+            .legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
     }
     chart
         .configure_series_labels()
@@ -144,6 +159,12 @@ fn draw(
         .draw()?;
     root.present()?;
     Ok(())
+}
+
+/// Whether a run is a drop with Brackbill's continuum surface force, drawn as a triangle.
+fn brackbill(outcome: &Outcome) -> bool {
+    !outcome.case.benchmark.has_walls()
+        && outcome.case.surface_tension == SurfaceTensionModel::Brackbill1992
 }
 
 /// A run's marker: filled, or hollow for a drop with Müller's colour field, so that the drop

@@ -4,8 +4,8 @@
 //! fluid gains no energy: kinetic plus gravitational energy plus the internal energy its
 //! compression stores, plus with Akinci's model the cohesion's pair potential, never exceeds
 //! the start's plus the surface energy `σA` the starting block could release (Müller's colour
-//! field has no potential to count it by). With a fixed step a trial may instead be refused,
-//! naming the limit.
+//! field and Brackbill's continuum force have no potential to count it by). With a fixed step a
+//! trial may instead be refused, naming the limit.
 
 use super::droplet::THRESHOLD_TIMES_H;
 use crate::measure;
@@ -367,6 +367,8 @@ pub fn adaptive_grid() -> Vec<(Knobs, Stepping)> {
         (100.0, SurfaceTensionModel::Muller2003),
         (1.0, SurfaceTensionModel::Akinci2013),
         (100.0, SurfaceTensionModel::Akinci2013),
+        (1.0, SurfaceTensionModel::Brackbill1992),
+        (100.0, SurfaceTensionModel::Brackbill1992),
     ];
     let mut grid = Vec::new();
     for stiffness in [1.0, 1e2, 1e4, 1e6] {
