@@ -351,8 +351,8 @@ fn adaptive_table(s: &mut String, trials: &[Trial]) {
         s,
         "Adaptive steps, 0.2 s, every combination of stiffness 1, 10², 10⁴, 10⁶ m²/s², \
          viscosity 0, 1, 10³ × water, CFL 0.1, 0.4, {MAX_ACOUSTIC_CFL} and surface tension 0, \
-         1, 100 × water (Müller's, Akinci's and Brackbill's): **{stable} of {} stable**; the largest energy \
-         above the bound was {worst:.2e} MgH/2.\n",
+         1, 100 × water (Müller's, Akinci's and Brackbill's): **{stable} of {} stable**; the \
+         largest energy above the bound was {worst:.2e} MgH/2.\n",
         trials.len()
     );
     for t in trials

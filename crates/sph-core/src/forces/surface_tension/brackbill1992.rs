@@ -37,6 +37,7 @@ use crate::kernel::{Kernel, Kernels, PairKernel};
 use crate::math::Vec3;
 use crate::neighbour::NeighbourLists;
 use rayon::prelude::*;
+use std::ops::{Add, Div, Mul};
 
 /// Passes of the band's curvature average.
 const SMOOTHING_PASSES: usize = 3;
@@ -189,18 +190,26 @@ fn colour_gradients(s: &State, out: &mut [Vec3]) {
 
 /// The poly6-weighted mean of `g` over each particle's neighbours and itself.
 fn smooth(s: &State, g: &[Vec3], out: &mut [Vec3]) {
-    let w = &s.kernels.poly6;
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        let (sum, weight) =
-            s.lists
-                .of(i)
-                .iter()
-                .fold((g[i] * w.value(0.0), w.value(0.0)), |(sum, weight), &j| {
-                    let v = w.value((s.x[j as usize] - s.x[i]).length());
-                    (sum + g[j as usize] * v, weight + v)
-                });
-        *o = sum / weight;
+        *o = poly6_mean(s, i, g, |_| true).unwrap_or(g[i]);
     });
+}
+
+/// The poly6-weighted mean of `values` over particle `i` and its neighbours, those of them
+/// that `keep` keeps; `None` where it keeps none.
+fn poly6_mean<T>(s: &State, i: usize, values: &[T], keep: impl Fn(usize) -> bool) -> Option<T>
+where
+    T: Copy + Default + Add<Output = T> + Mul<f32, Output = T> + Div<f32, Output = T>,
+{
+    let w = &s.kernels.poly6;
+    let (sum, weight) = std::iter::once(i)
+        .chain(s.lists.of(i).iter().map(|&j| j as usize))
+        .filter(|&j| keep(j))
+        .fold((T::default(), 0.0), |(sum, weight), j| {
+            let v = w.value((s.x[j] - s.x[i]).length());
+            (sum + values[j] * v, weight + v)
+        });
+    (weight > 0.0).then(|| sum / weight)
 }
 
 /// The least-squares curvature (1/m) of each band particle; NaN off the band, and where its
@@ -267,23 +276,7 @@ fn surface_curvatures(s: &State, band: &[f32], depth: f32, out: &mut [f32]) {
 /// The poly6-weighted mean of `band` over particle `i` (if in the band) and its band
 /// neighbours; `None` where none is in the band.
 fn band_mean(s: &State, band: &[f32], i: usize) -> Option<f32> {
-    let w = &s.kernels.poly6;
-    let own = if band[i].is_finite() {
-        (w.value(0.0) * band[i], w.value(0.0))
-    } else {
-        (0.0, 0.0)
-    };
-    let (sum, weight) = s
-        .lists
-        .of(i)
-        .iter()
-        .map(|&j| j as usize)
-        .filter(|&j| band[j].is_finite())
-        .fold(own, |(sum, weight), j| {
-            let v = w.value((s.x[j] - s.x[i]).length());
-            (sum + v * band[j], weight + v)
-        });
-    (weight > 0.0).then(|| sum / weight)
+    poly6_mean(s, i, band, |j| band[j].is_finite())
 }
 
 /// `σκ_i g_i/(J ρ_i)`, m/s².

@@ -47,8 +47,8 @@ pub enum SurfaceTensionModel {
     Akinci2013,
     /// The continuum surface force `σκ∇c/J` of Brackbill et al. (1992), with the curvature
     /// fitted to the surface band's normals and `J` the colour gradient's sum across a flat
-    /// lattice (`forces/surface_tension/brackbill1992.rs`); its sum over the fluid is removed,
-    /// so momentum is conserved.
+    /// lattice (`forces/surface_tension/brackbill1992.rs`); its sum over each body of fluid is
+    /// removed, so momentum is conserved drop by drop.
     Brackbill1992,
 }
 
