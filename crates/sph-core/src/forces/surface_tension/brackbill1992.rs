@@ -23,10 +23,13 @@
 //!    the surface on average, where a sphere's curvature is `2/(R − δ)`; `κ/(1 + κδ/2)` is the
 //!    curvature at the surface, `2/R`, which sets the pressure jump. The band resolves no radius
 //!    under its depth, so the curvature is held within `±2/δ`.
-//! 6. **Normalisation**: `J` is the sum of the averaged `|g|` down a column of the flat lattice,
-//!    times the spacing, so that the force summed across a flat surface is `σκ` per area
-//!    whatever `h/d` (Brackbill's delta function integrates to one; a free surface's colour
-//!    falls only to about ½ on the outer particles).
+//! 6. **Normalisation**: `J` is the sum down a column of the flat lattice of the averaged `|g|`
+//!    times `ρ₀/ρ`, times the spacing, so that the pressure holding the force down a flat
+//!    surface, `ρ₀ Σ a d`, is `σκ` whatever `h/d` (Brackbill's delta function integrates to
+//!    one; a free surface's colour falls only to about ½ on the outer particles). The force per
+//!    mass divides by the particle's density, which the kernel's missing half lowers on the
+//!    outer layer (to 0.88 ρ₀ for Wendland C2 at `h = 2d`): without `ρ₀/ρ` in `J`, that
+//!    pressure was 1.11 `σκ`.
 //! 7. **Momentum**: the force is not pairwise, so its sum over each body of fluid (the
 //!    particles joined by neighbour pairs), which a closed surface makes zero up to sampling
 //!    noise, is taken back from that body's particles that carry it, in equal shares of
@@ -50,7 +53,8 @@ const LEAST_TANGENTIAL_SPREAD: f32 = 0.1;
 pub(crate) struct FlatSurface {
     /// Half of `h|g|` on the outer layer: the band's threshold, dimensionless.
     pub threshold: f32,
-    /// `J`: the averaged `|g|` summed down a column times the spacing, dimensionless.
+    /// `J`: the averaged `|g|` times `ρ₀/ρ` summed down a column, times the spacing,
+    /// dimensionless.
     pub column: f32,
     /// The depth below the surface (half a spacing above the outer layer) at which the force
     /// acts on average, m.
@@ -90,11 +94,20 @@ impl FlatSurface {
                 sum / weight
             })
             .collect();
-        let total: f32 = averaged.iter().map(|g| g.abs()).sum();
-        let moment: f32 = (0..)
-            .zip(&averaged)
-            .map(|(k, g)| (k as f32 + 0.5) * g.abs())
-            .sum();
+        // The force per mass divides by the particle's density, which the missing half of the
+        // kernel lowers on the outer layers: each layer's force is `|g|ρ₀/ρ` per unit of `J`.
+        let forces: Vec<f32> = (0..=layers)
+            .map(|k| {
+                let density: f32 = offsets
+                    .iter()
+                    .filter(|(z, _)| k + z >= 0)
+                    .map(|(_, o)| kernels.density.value_r2(o.length_squared()))
+                    .sum();
+                averaged[k as usize].abs() / (density * volume)
+            })
+            .collect();
+        let total: f32 = forces.iter().sum();
+        let moment: f32 = (0..).zip(&forces).map(|(k, f)| (k as f32 + 0.5) * f).sum();
         Self {
             threshold: 0.5 * w.support() * averaged[0].abs(),
             column: d * total,
@@ -349,5 +362,88 @@ impl SurfaceTerm for Brackbill1992 {
     #[inline(always)]
     fn finish<K: PairKernel>(_: &Constants<'_, K>, acceleration: Vec3, _: &mut Sums) -> Vec3 {
         acceleration
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::SmoothingKernel;
+    use crate::neighbour::NeighbourGrid;
+    use crate::scene::lattice_mass;
+
+    /// Regression: `J` once summed `|g|` alone while the force per mass divides by each
+    /// particle's density, which is short on the outer layers, so that the pressure under a
+    /// surface was 1.11 `σκ` at `h = 2d`. A slab of the lattice carries a set curvature; down
+    /// a column far from the slab's sides and floor, the pressure that holds its force,
+    /// `ρ₀ Σ a d` (the layers' balance, `∇p = ρa`), must be `σκ` up to f32 rounding.
+    #[test]
+    fn the_pressure_under_a_flat_surface_is_sigma_kappa() {
+        let (d, sigma, kappa, rho0) = (0.01f32, 0.0728f32, 50.0f32, 1000.0f32);
+        for ratio in [1.5f32, 2.0, 3.0] {
+            let h = ratio * d;
+            let kernels = Kernels::new(h, SmoothingKernel::WendlandC2);
+            let mass = lattice_mass(rho0, d, &kernels.density);
+            // The force reaches two supports down (the gradients' average doubles the reach);
+            // the floor's own force stays two supports up from it.
+            let reach = 2 * (h / d).ceil() as i32;
+            let (side, depth) = (reach + 1, 2 * reach + 2);
+            let mut x = Vec::new();
+            for i in -side..=side {
+                for j in -side..=side {
+                    for k in -depth..=0 {
+                        x.push(Vec3::new(i as f32, j as f32, k as f32) * d);
+                    }
+                }
+            }
+            let mut grid = NeighbourGrid::new(h);
+            grid.rebuild(&x);
+            let x: Vec<Vec3> = grid.order().iter().map(|&i| x[i as usize]).collect();
+            let mut lists = NeighbourLists::default();
+            lists.build(&grid, &x);
+            let rho: Vec<f32> = (0..x.len())
+                .map(|i| {
+                    let sum: f32 = lists
+                        .of(i)
+                        .iter()
+                        .map(|&j| {
+                            kernels
+                                .density
+                                .value_r2(x[i].distance_squared(x[j as usize]))
+                        })
+                        .sum();
+                    mass * (kernels.density.value_r2(0.0) + sum)
+                })
+                .collect();
+            let s = State {
+                lists: &lists,
+                x: &x,
+                rho: &rho,
+                kernels: &kernels,
+                spacing: d,
+                volume: mass / rho0,
+                sigma,
+            };
+            let flat = FlatSurface::new(&kernels, d, s.volume);
+            let (mut raw, mut g, mut a) = (
+                vec![Vec3::ZERO; x.len()],
+                vec![Vec3::ZERO; x.len()],
+                vec![Vec3::ZERO; x.len()],
+            );
+            colour_gradients(&s, &mut raw);
+            smooth(&s, &raw, &mut g);
+            forces(&s, flat, &g, &vec![kappa; x.len()], &mut a);
+            let column: f32 = (0..x.len())
+                .filter(|&i| x[i].x.abs() < 0.5 * d && x[i].y.abs() < 0.5 * d)
+                .filter(|&i| x[i].z > -(reach as f32 + 0.5) * d)
+                .map(|i| a[i].z)
+                .sum();
+            let jump = -rho0 * column * d;
+            assert!(
+                (jump / (sigma * kappa) - 1.0).abs() < 1e-3,
+                "h/d {ratio}: a pressure jump of {jump} Pa against σκ = {} Pa",
+                sigma * kappa
+            );
+        }
     }
 }
