@@ -3,7 +3,8 @@
 //!
 //! The oscillating drop starts as a lattice sphere left to settle for one Rayleigh period. Over
 //! the second half of that period the pressure of the particles within `R/2` of its centre is
-//! averaged (twenty samples) and compared with Laplace's `2σ/R`. Its velocities are then
+//! averaged over every substep (weighted by its length) and compared with Laplace's `2σ/R`.
+//! Its velocities are then
 //! replaced by the n = 2 potential flow `v = A(−x, −y, 2z)`, `A = εω_R/2` (a 10 % surface
 //! displacement). Its deformation
 //! `D = ⟨z² − (x² + y²)/2⟩` about the centre of mass is sampled forty times a period; the
@@ -14,7 +15,7 @@
 //! `Q = Σ(x⁴ + y⁴ + z⁴)/Σ r⁴` about the centre: `Q = 3/5` for any shape without a preferred
 //! axis of the cube (a sphere), so δ is 1 for the starting cube and 0 once round.
 
-use super::{Measured, Metric};
+use super::{Measured, Metric, measure};
 use sph_core::constants::WATER_SURFACE_TENSION;
 use sph_core::forces::{SurfaceTension, Viscosity};
 use sph_core::scene::{Block, Fluid};
@@ -35,8 +36,6 @@ const EXTREMUM_WINDOW: usize = 5;
 /// for the signal to count as an oscillation: a damped sine sampled 40 times a period varies by
 /// under 1 %.
 const MAX_INTERVAL_SPREAD: f64 = 0.2;
-/// Pressure samples over the second half of the settling period.
-const PRESSURE_SAMPLES: usize = 20;
 /// The surface displacement of the oscillation over the radius.
 const AMPLITUDE: f32 = 0.1;
 
@@ -88,12 +87,12 @@ fn laplace(sim: &Simulation) -> f64 {
     2.0 * f64::from(SIGMA) / radius(sim)
 }
 
-/// Settles the drop for `period` seconds; returns the mean pressure (Pa) within half the radius
-/// of its centre over the second half.
+/// Settles the drop for `period` seconds; returns the time average of the pressure (Pa)
+/// within half the radius of its centre over the second half.
 fn settle(sim: &mut Simulation, period: f64) -> Result<f64, String> {
     sim.advance(0.5 * period).map_err(|e| e.to_string())?;
-    let samples = sample(sim, 0.5 * period, PRESSURE_SAMPLES, interior_pressure)?;
-    Ok(samples.iter().map(|s| s.1).sum::<f64>() / samples.len() as f64)
+    let end = sim.time() + 0.5 * period;
+    measure::advance_averaging(sim, end, interior_pressure).map_err(|e| e.to_string())
 }
 
 /// The mean pressure of the particles within half the radius of the centre of mass, Pa.
@@ -285,6 +284,35 @@ mod tests {
             .map(|i| (i as f64 * 0.005, ((i * 7919) % 113) as f64))
             .collect();
         assert!(frequency(&noise, 5).is_err(), "{:?}", frequency(&noise, 5));
+    }
+
+    /// Regression: the settled drop's pressure was the mean of twenty snapshots, each read
+    /// after the substeps that `advance_to` shortens to land on its target, where DFSPH's
+    /// pressure swings (at R/d = 10, 0.77 and then 1.08 × Laplace's against 0.96 × on
+    /// average), so that it read 2–11 % high and moved with the sampling (1.16 × in one window
+    /// and 1.20 × in seven at R/d = 5). The substeps' time average does not depend on where the
+    /// window is cut: by 0.3 % between one cut and seven here.
+    #[test]
+    fn the_drops_pressure_does_not_depend_on_the_sampling() {
+        let average = |cuts: usize| {
+            let mut scene = sphere(5);
+            scene.pressure = crate::Solver::DfsphTight.pressure(SPEED);
+            scene.surface_tension = Some(SurfaceTension::brackbill1992(SIGMA));
+            let mut sim = Simulation::new(scene).unwrap();
+            let period = std::f64::consts::TAU / rayleigh(&sim);
+            sim.advance(0.5 * period).unwrap();
+            let start = sim.time();
+            let sum: f64 = (1..=cuts)
+                .map(|k| {
+                    let end = start + 0.5 * period * k as f64 / cuts as f64;
+                    measure::advance_averaging(&mut sim, end, interior_pressure).unwrap()
+                })
+                .sum();
+            sum / cuts as f64 / laplace(&sim)
+        };
+        let (one, seven) = (average(1), average(7));
+        println!("p/(2σ/R): {one:.4} in one window, {seven:.4} in seven");
+        assert!((one / seven - 1.0).abs() < 0.02, "{one} against {seven}");
     }
 
     #[test]

@@ -1,9 +1,11 @@
 //! Water settling in a closed tank, scored against hydrostatics.
 //!
-//! After `SETTLE` seconds, twenty samples over `AVERAGED` seconds: the pressure of the interior
-//! (a support radius from walls and surface) is fitted with a line in height and extrapolated
-//! to the floor, and compared with the weight per area `ρ₀gH`, `H` the height the fluid's mass
-//! has at rest density. Averaging matters for DFSPH, whose pressure alternates step to step.
+//! Over the last `AVERAGED` of `SETTLE` seconds: the pressure of the interior (a support radius
+//! from walls and surface) is fitted with a line in height and extrapolated to the floor after
+//! every substep, averaged over them weighted by their length, and compared with the weight per
+//! area `ρ₀gH`, `H` the height the fluid's mass has at rest density (averaging matters for
+//! DFSPH, whose pressure alternates step to step); the density errors and the kinetic energy
+//! are sampled twenty times.
 
 use crate::{Measured, Metric, measure};
 use sph_core::constants::GRAVITY as G;
@@ -36,11 +38,13 @@ pub(super) fn run(sim: &mut Simulation) -> Measured {
     let (mut bottom, mut mean, mut max, mut kinetic) = (0.0, 0.0, 0.0f64, 0.0);
     for i in 1..=SAMPLES {
         let t = SETTLE - AVERAGED + AVERAGED * i as f64 / SAMPLES as f64;
-        if let Err(e) = sim.advance_to(t) {
-            out.failure = Some(e.to_string());
-            return out;
+        match measure::advance_averaging(sim, t, |s| floor_pressure(s, depth)) {
+            Ok(p) => bottom += p / SAMPLES as f64,
+            Err(e) => {
+                out.failure = Some(e.to_string());
+                return out;
+            }
         }
-        bottom += floor_pressure(sim, depth) / SAMPLES as f64;
         let d = sim.diagnostics();
         mean += f64::from(d.mean_density_error) / SAMPLES as f64;
         max = max.max(f64::from(d.max_density_error));

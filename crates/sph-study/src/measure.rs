@@ -1,9 +1,10 @@
 //! Measuring a simulation: where the dam break's front and column stand, the hydrostatic
-//! pressure fitted over a tank's interior, whether the particles stay in a box, and the peak
-//! memory of a run. The study's benchmarks and the tests share them.
+//! pressure fitted over a tank's interior, a quantity's time average, whether the particles
+//! stay in a box, and the peak memory of a run. The study's benchmarks and the tests share
+//! them.
 
 use peak_alloc::PeakAlloc;
-use sph_core::{Simulation, Vec3};
+use sph_core::{Simulation, SphError, Vec3};
 
 /// The surge front of a dam break, `z/a`: the farthest particle in x reached from the back
 /// wall without a gap of two spacings, plus half a spacing, over the column width `a` (m).
@@ -72,6 +73,32 @@ pub fn pressure_fit(sim: &Simulation, inside: impl Fn(Vec3) -> bool) -> (f64, f6
     }
     let slope = (n * syp - sy * sp) / denominator;
     (slope, (sp - slope * sy) / n)
+}
+
+/// Advances `sim` to `target` (s) in its adaptive substeps and returns the mean of `measure`
+/// over the way, each substep's value (read after it) weighted by its length; with no time
+/// left, `measure` now. Pressures are what acted over the substep, and DFSPH's swings after
+/// every change of step, which the substeps before a target are (they are shortened to land
+/// on it): read only at targets, DFSPH's resting drops read 2–11 % above their time average.
+pub fn advance_averaging(
+    sim: &mut Simulation,
+    target: f64,
+    measure: impl Fn(&Simulation) -> f64,
+) -> Result<f64, SphError> {
+    let start = sim.time();
+    let mut integral = 0.0;
+    while sim.time() < target {
+        let before = sim.time();
+        let mut first = true;
+        sim.advance_to_while(target, || std::mem::replace(&mut first, false))?;
+        integral += measure(sim) * (sim.time() - before);
+    }
+    let span = sim.time() - start;
+    Ok(if span > 0.0 {
+        integral / span
+    } else {
+        measure(sim)
+    })
 }
 
 /// Runs `f` and returns its result with the most heap (bytes) `allocator` held during it above
