@@ -80,18 +80,29 @@ pub fn pressure_fit(sim: &Simulation, inside: impl Fn(Vec3) -> bool) -> (f64, f6
 /// left, `measure` now. Pressures are what acted over the substep, and DFSPH's swings after
 /// every change of step, which the substeps before a target are (they are shortened to land
 /// on it): read only at targets, DFSPH's resting drops read 2–11 % above their time average.
+/// The target and `time.max_substeps` bind as in [`Simulation::advance_to`], with its errors.
 pub fn advance_averaging(
     sim: &mut Simulation,
     target: f64,
     measure: impl Fn(&Simulation) -> f64,
 ) -> Result<f64, SphError> {
-    let start = sim.time();
-    let mut integral = 0.0;
+    // Refuses a target advance_to refuses, without taking a substep.
+    sim.advance_to_while(target, || false)?;
+    let (start, most) = (sim.time(), sim.scene().time.max_substeps);
+    let (mut integral, mut substeps) = (0.0, 0u32);
     while sim.time() < target {
+        if substeps >= most {
+            return Err(SphError::TooManySubsteps {
+                substeps,
+                time: sim.time(),
+                target,
+            });
+        }
         let before = sim.time();
         let mut first = true;
         sim.advance_to_while(target, || std::mem::replace(&mut first, false))?;
         integral += measure(sim) * (sim.time() - before);
+        substeps += 1;
     }
     let span = sim.time() - start;
     Ok(if span > 0.0 {
@@ -119,5 +130,43 @@ mod tests {
         assert_eq!(connected_extent(vec![0.3, 0.0, 0.1, 0.2, 0.9], 0.15), 0.3);
         assert_eq!(connected_extent(vec![0.5], 0.1), 0.5);
         assert_eq!(connected_extent(Vec::new(), 0.1), 0.0);
+    }
+
+    /// A single particle falling at most 1 ms a substep, `time.max_substeps` ten.
+    fn falling(max_substeps: u32) -> Simulation {
+        let mut scene = sph_core::Scene::default();
+        scene.fluid.spacing = Some(0.01);
+        scene.blocks = vec![sph_core::scene::Block::cuboid(
+            Vec3::ZERO,
+            Vec3::splat(0.01),
+        )];
+        scene.time.max_dt = 1e-3;
+        scene.time.max_substeps = max_substeps;
+        Simulation::new(scene).unwrap()
+    }
+
+    /// Regression (adversarial review of issue 19): the average took one substep per call of
+    /// `advance_to_while`, whose count starts again each call, so `time.max_substeps` never
+    /// bound it (100 substeps where `advance_to` stopped at 10), and a NaN or past target was
+    /// measured instead of refused.
+    #[test]
+    fn the_average_keeps_advance_to_s_bounds() {
+        let expected = falling(10).advance_to(0.1).map(|_| ()).unwrap_err();
+        let mut sim = falling(10);
+        let got = advance_averaging(&mut sim, 0.1, |s| s.time()).unwrap_err();
+        assert_eq!(got.to_string(), expected.to_string());
+        assert!(
+            matches!(got, SphError::TooManySubsteps { substeps: 10, .. }),
+            "{got}"
+        );
+        for target in [f64::NAN, sim.time() - 1e-3] {
+            let before = sim.time();
+            assert!(advance_averaging(&mut sim, target, |s| s.time()).is_err());
+            assert_eq!(sim.time(), before);
+        }
+        let mut sim = falling(1000);
+        let mean = advance_averaging(&mut sim, 0.1, |s| s.time()).unwrap();
+        // Read after each 1 ms substep, the clock's mean lies half a substep past the middle.
+        assert!((mean - 0.0505).abs() < 1e-9, "{mean}");
     }
 }
