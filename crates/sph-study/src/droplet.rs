@@ -289,9 +289,9 @@ mod tests {
     /// Regression: the settled drop's pressure was the mean of twenty snapshots, each read
     /// after the substeps that `advance_to` shortens to land on its target, where DFSPH's
     /// pressure swings (at R/d = 10, 0.77 and then 1.08 × Laplace's against 0.96 × on
-    /// average), so that it read 2–11 % high and moved with the sampling (1.16 × in one window
-    /// and 1.20 × in seven at R/d = 5). The substeps' time average does not depend on where the
-    /// window is cut: by 0.3 % between one cut and seven here.
+    /// average), so that it read 2–11 % high and moved with the sampling: here (R/d = 5) 1.21 ×
+    /// in one window and 1.06–1.08 × in two to seven. The substeps' time average does not
+    /// depend on where the window is cut: 1.08 × in all of them, within 0.4 %.
     #[test]
     fn the_drops_pressure_does_not_depend_on_the_sampling() {
         let average = |cuts: usize| {
@@ -310,9 +310,15 @@ mod tests {
                 .sum();
             sum / cuts as f64 / laplace(&sim)
         };
-        let (one, seven) = (average(1), average(7));
-        println!("p/(2σ/R): {one:.4} in one window, {seven:.4} in seven");
-        assert!((one / seven - 1.0).abs() < 0.02, "{one} against {seven}");
+        let one = average(1);
+        for cuts in [2, 3, 5, 7] {
+            let cut = average(cuts);
+            println!("p/(2σ/R): {one:.4} in one window, {cut:.4} in {cuts}");
+            assert!(
+                (one / cut - 1.0).abs() < 0.02,
+                "{one} against {cut} in {cuts}"
+            );
+        }
     }
 
     #[test]
