@@ -67,22 +67,22 @@ fn brackbill_conserves_momentum() {
 }
 
 /// The continuum surface force holds a resting drop at Laplace's pressure and rings at
-/// Rayleigh's frequency. At R/d = 7 with DFSPH the study measured 1.13 × 2σ/R and a frequency
-/// 10 % off; the bounds (0.9–1.3 × and 15 %) leave room for the run-to-run spread of the
-/// probes (±5 %), and fail for either older model (Müller 3.1 ×, Akinci 18 ×).
+/// Rayleigh's frequency. At R/d = 10 with DFSPH the study measured 0.96 × 2σ/R and a frequency
+/// 2.6 % off; the bounds are issue 19's floor (both within 10 %), which either older model
+/// fails by far (Müller's colour field 4.3 ×, Akinci's cohesion 23 ×).
 #[test]
 fn brackbill_gives_laplace_and_rayleigh() {
     let case = Case {
         surface_tension: SurfaceTensionModel::Brackbill1992,
-        ..Case::new(Benchmark::Droplet, 7, Solver::DfsphTight)
+        ..Case::new(Benchmark::Droplet, 10, Solver::DfsphTight)
     };
     let outcome = run_case(&case).unwrap();
     assert!(outcome.failure.is_none(), "{:?}", outcome.failure);
     let ratio = outcome.metrics[&Metric::LaplaceRatio];
     let frequency = outcome.metrics[&Metric::Frequency];
     println!("{case}: p/(2σ/R) {ratio:.3}, frequency off by {frequency:.3}");
-    assert!((0.9..1.3).contains(&ratio), "{ratio}");
-    assert!(frequency < 0.15, "{frequency}");
+    assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
+    assert!(frequency < 0.1, "{frequency}");
 }
 
 /// Regression (adversarial review of issue 19): a pair of particles along their normal has no
