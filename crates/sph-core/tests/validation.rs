@@ -342,3 +342,40 @@ fn dfsph_with_colliders_needs_boundary_particles() {
     scene.colliders.clear();
     assert!(scene.validate().is_ok());
 }
+
+/// Regression (adversarial review of issue 19): under a support of about 67 µm the poly6
+/// kernel's `h⁻⁹` normalisation overflows f32, so a drop with surface tension at a 10 µm
+/// spacing was accepted and its first step failed with "forces overflowed f32". It is refused
+/// up front, naming the least support; at 40 µm (h = 80 µm) every model runs.
+#[test]
+fn surface_tension_refuses_a_support_its_kernels_overflow_at() {
+    use sph_core::forces::{SurfaceTension, SurfaceTensionModel};
+    use sph_core::scene::Block;
+    let drop = |d: f32, model: SurfaceTensionModel| Scene {
+        fluid: sph_core::scene::Fluid {
+            spacing: Some(d),
+            ..Default::default()
+        },
+        gravity: Vec3::ZERO,
+        surface_tension: Some(SurfaceTension {
+            model,
+            ..SurfaceTension::brackbill1992(0.0728)
+        }),
+        blocks: vec![Block::sphere(Vec3::ZERO, 5.0 * d)],
+        ..Scene::default()
+    };
+    for model in [
+        SurfaceTensionModel::Muller2003,
+        SurfaceTensionModel::Akinci2013,
+        SurfaceTensionModel::Brackbill1992,
+    ] {
+        assert_names(
+            &drop(1e-5, model),
+            "surface_tension",
+            "support radius of at least",
+        );
+        let mut sim = Simulation::new(drop(4e-5, model)).unwrap();
+        sim.advance(1e-4).unwrap();
+        assert!(sim.positions().iter().all(|x| x.is_finite()), "{model:?}");
+    }
+}

@@ -437,6 +437,7 @@ impl Scene {
             );
         }
         self.validate_mass(&r, p);
+        self.validate_kernels(&r, p);
         self.validate_rest_steps(&r, p);
     }
 
@@ -463,6 +464,43 @@ impl Scene {
                 ),
             );
         }
+    }
+
+    /// Surface tension reads the poly6 kernel (Akinci's also the cohesion kernel), whose f32
+    /// normalisations grow as `h⁻⁹`: under a support of about 70 µm they overflow, and every
+    /// colour gradient was NaN, found only at the first step as "forces overflowed f32".
+    fn validate_kernels(&self, r: &Resolution, p: &mut Problems) {
+        let Some(tension) = &self.surface_tension else {
+            return;
+        };
+        let h = r.support_radius;
+        let k = crate::kernel::Kernels::new(h, r.kernel);
+        let half = crate::math::Vec3::new(0.5 * h, 0.0, 0.0);
+        let mut values = vec![
+            k.poly6.value_r2(0.0),
+            k.poly6.gradient_r2(half, 0.25 * h * h).x,
+            k.poly6.laplacian_r2(0.0),
+        ];
+        if tension.model == crate::forces::SurfaceTensionModel::Akinci2013 {
+            values.push(k.cohesion.value(0.5 * h));
+        }
+        if values.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        // The poly6 gradient's 6·315/(64π h⁹), the largest of the coefficients, at f32's limit.
+        let least =
+            (6.0 * 315.0 / (64.0 * std::f64::consts::PI * f64::from(f32::MAX))).powf(1.0 / 9.0);
+        p.push(
+            "surface_tension",
+            format!(
+                "needs a support radius of at least {} m, got {} m (spacing {} m): the poly6 \
+                 kernel's h⁻⁹ normalisation overflows f32 below it; coarsen the spacing or \
+                 leave surface_tension out",
+                show(1.01 * least as f32),
+                show(h),
+                show(r.spacing)
+            ),
+        );
     }
 
     /// About how many boundary particles the colliders will take for a fluid of spacing `d`
