@@ -162,7 +162,13 @@ pub fn lattice_gradient_factor(d: f32, kernel: &DensityKernel) -> f32 {
 /// The integer coordinates of the sites of a cubic lattice of spacing `d` (m) around the origin
 /// that the kernel's support can reach, origin included, in a fixed order.
 fn lattice_sites(d: f32, kernel: &DensityKernel) -> impl Iterator<Item = [i32; 3]> {
-    let n = (kernel.support() / d).ceil() as i32;
+    lattice_cube((kernel.support() / d).ceil() as i32)
+}
+
+/// The integer coordinates `[i, j, k]` of a cube of lattice sites `reach` either side of the
+/// origin, `k` fastest: the same order, so the same sums, everywhere.
+pub(crate) fn lattice_cube(reach: i32) -> impl Iterator<Item = [i32; 3]> {
+    let n = reach;
     (-n..=n).flat_map(move |i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| [i, j, k])))
 }
 

@@ -487,9 +487,9 @@ impl Scene {
         if values.iter().all(|v| v.is_finite()) {
             return;
         }
-        // The poly6 gradient's 6·315/(64π h⁹), the largest of the coefficients, at f32's limit.
-        let least =
-            (6.0 * 315.0 / (64.0 * std::f64::consts::PI * f64::from(f32::MAX))).powf(1.0 / 9.0);
+        // The poly6 gradient's coefficient, 6 W(0) h⁶ ∝ h⁻⁹ and the largest, at f32's limit.
+        let unit = f64::from(crate::kernel::Poly6::new(1.0).value_r2(0.0));
+        let least = (6.0 * unit / f64::from(f32::MAX)).powf(1.0 / 9.0);
         p.push(
             "surface_tension",
             format!(

@@ -35,6 +35,7 @@
 //!    noise, is taken back from that body's particles that carry it, in equal shares of
 //!    acceleration (the particles have one mass). Separate drops do not share their noise.
 
+use crate::fluid::lattice_cube;
 use crate::forces::terms::{Constants, Neighbour, Own, Sums, SurfaceTerm};
 use crate::kernel::{Kernel, Kernels, PairKernel};
 use crate::math::Vec3;
@@ -68,27 +69,20 @@ impl FlatSurface {
     pub fn new(kernels: &Kernels, d: f32, volume: f32) -> Self {
         let w = &kernels.poly6;
         let reach = (w.support() / d).ceil() as i32;
-        let offsets: Vec<(i32, Vec3)> = lattice(reach)
+        let offsets: Vec<(i32, Vec3)> = lattice_cube(reach)
             .map(|[x, y, z]| (z, Vec3::new(x as f32, y as f32, z as f32) * d))
             .filter(|(_, o)| o.length() < w.support())
             .collect();
         let layers = 2 * reach + 1;
         // Layer k lies k spacings below the outer layer; `g` points down the column (−z).
+        // The offsets from a particle of layer k to the lattice's particles (none above layer 0).
+        let inside = |k: i32| offsets.iter().filter(move |(z, _)| k + z >= 0);
         let raw: Vec<f32> = (0..=layers)
-            .map(|k| {
-                offsets
-                    .iter()
-                    .filter(|(z, _)| k + z >= 0)
-                    .map(|(_, o)| -w.gradient(-*o).z)
-                    .sum::<f32>()
-                    * volume
-            })
+            .map(|k| inside(k).map(|(_, o)| -w.gradient(-*o).z).sum::<f32>() * volume)
             .collect();
         let averaged: Vec<f32> = (0..=layers)
             .map(|k| {
-                let (sum, weight) = offsets
-                    .iter()
-                    .filter(|(z, _)| k + z >= 0)
+                let (sum, weight) = inside(k)
                     .map(|(z, o)| (w.value(o.length()), raw[(k + z).min(layers) as usize]))
                     .fold((0.0, 0.0), |(s, n), (v, g)| (s + v * g, n + v));
                 sum / weight
@@ -98,9 +92,7 @@ impl FlatSurface {
         // kernel lowers on the outer layers: each layer's force is `|g|ρ₀/ρ` per unit of `J`.
         let forces: Vec<f32> = (0..=layers)
             .map(|k| {
-                let density: f32 = offsets
-                    .iter()
-                    .filter(|(z, _)| k + z >= 0)
+                let density: f32 = inside(k)
                     .map(|(_, o)| kernels.density.value_r2(o.length_squared()))
                     .sum();
                 averaged[k as usize].abs() / (density * volume)
@@ -114,13 +106,6 @@ impl FlatSurface {
             depth: d * moment / total,
         }
     }
-}
-
-/// The offsets `[x, y, z]` of a cube of lattice sites `reach` either side of the origin.
-fn lattice(reach: i32) -> impl Iterator<Item = [i32; 3]> {
-    (-reach..=reach).flat_map(move |x| {
-        (-reach..=reach).flat_map(move |y| (-reach..=reach).map(move |z| [x, y, z]))
-    })
 }
 
 /// The model's per-particle arrays, grown once and reused.

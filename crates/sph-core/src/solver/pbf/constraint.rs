@@ -172,16 +172,12 @@ impl<K: PairKernel> Constants<K> {
 /// `Σ_j |∇W(x_j)|²` over the sites of a simple cubic lattice of spacing `d` within the support
 /// `h` (m), 1/m⁸: `Σ_k |∇_k C_i|²` of a full neighbourhood at rest, divided by `(m/ρ₀)²`.
 fn lattice_gradient_squares(d: f32, w: &Spiky, h: f32) -> f32 {
-    let n = (h / d).ceil() as i32;
-    let mut sum = 0.0f64;
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let x = Vec3::new(i as f32, j as f32, k as f32) * d;
-                sum += f64::from(w.gradient_r2(x, x.length_squared()).length_squared());
-            }
-        }
-    }
+    let sum: f64 = crate::fluid::lattice_cube((h / d).ceil() as i32)
+        .map(|[i, j, k]| {
+            let x = Vec3::new(i as f32, j as f32, k as f32) * d;
+            f64::from(w.gradient_r2(x, x.length_squared()).length_squared())
+        })
+        .sum();
     sum as f32
 }
 
