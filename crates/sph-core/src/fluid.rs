@@ -165,10 +165,9 @@ fn lattice_sites(d: f32, kernel: &DensityKernel) -> impl Iterator<Item = [i32; 3
     lattice_cube((kernel.support() / d).ceil() as i32)
 }
 
-/// The integer coordinates `[i, j, k]` of a cube of lattice sites `reach` either side of the
+/// The integer coordinates `[i, j, k]` of a cube of lattice sites `n` either side of the
 /// origin, `k` fastest: the same order, so the same sums, everywhere.
-pub(crate) fn lattice_cube(reach: i32) -> impl Iterator<Item = [i32; 3]> {
-    let n = reach;
+pub(crate) fn lattice_cube(n: i32) -> impl Iterator<Item = [i32; 3]> {
     (-n..=n).flat_map(move |i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| [i, j, k])))
 }
 

@@ -356,6 +356,7 @@ mod tests {
     use crate::kernel::SmoothingKernel;
     use crate::neighbour::NeighbourGrid;
     use crate::scene::lattice_mass;
+    use crate::solver::passes::{densities_from_kernel_sums, neighbours_and_kernel_sums};
 
     /// Regression: `J` once summed `|g|` alone while the force per mass divides by each
     /// particle's density, which is short on the outer layers, so that the pressure under a
@@ -384,22 +385,9 @@ mod tests {
             let mut grid = NeighbourGrid::new(h);
             grid.rebuild(&x);
             let x: Vec<Vec3> = grid.order().iter().map(|&i| x[i as usize]).collect();
-            let mut lists = NeighbourLists::default();
-            lists.build(&grid, &x);
-            let rho: Vec<f32> = (0..x.len())
-                .map(|i| {
-                    let sum: f32 = lists
-                        .of(i)
-                        .iter()
-                        .map(|&j| {
-                            kernels
-                                .density
-                                .value_r2(x[i].distance_squared(x[j as usize]))
-                        })
-                        .sum();
-                    mass * (kernels.density.value_r2(0.0) + sum)
-                })
-                .collect();
+            let (mut lists, mut rho) = (NeighbourLists::default(), vec![0.0; x.len()]);
+            neighbours_and_kernel_sums(&grid, &x, &kernels, &mut lists, &mut rho);
+            densities_from_kernel_sums(&kernels, mass, None, &mut rho);
             let s = State {
                 lists: &lists,
                 x: &x,
