@@ -159,19 +159,33 @@ def run(n, args, work):
             "height_rms": rms(height_err), "height_bias": 100 * sum(height_err) / len(height_err)}
 
 
+def at_least(low, kind):
+    def parse(text):
+        value = kind(text)
+        if not value >= low:
+            raise argparse.ArgumentTypeError(f"{text}: must be at least {low}")
+        return value
+    return parse
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--resolution", type=int, nargs="+", default=[8, 12, 18],
+    parser.add_argument("--resolution", type=at_least(2, int), nargs="+", default=[8, 12, 18],
                         help="particles across the column's width a")
     parser.add_argument("--method", choices=["dfsph", "wcsph"], default="dfsph")
     parser.add_argument("--boundary", choices=["vm", "akinci"], default="vm",
                         help="volume maps (Bender et al. 2019, SPlisHSPlasH's default) or Akinci's particles")
-    parser.add_argument("--depth", type=float, default=1.0, help="tank depth across the flow, in a")
-    parser.add_argument("--nu", type=float, default=1e-6, help="kinematic viscosity, m²/s")
-    parser.add_argument("--wall-nu", type=float, default=0.0,
+    parser.add_argument("--depth", type=at_least(0.1, float), default=1.0, help="tank depth across the flow, in a")
+    parser.add_argument("--nu", type=at_least(0.0, float), default=1e-6, help="kinematic viscosity, m²/s")
+    parser.add_argument("--wall-nu", type=at_least(0.0, float), default=0.0,
                         help="SPlisHSPlasH's boundary viscosity, m²/s (0: free-slip walls)")
     parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    try:
+        import pysplishsplash  # noqa: F401
+    except ImportError as e:
+        sys.exit(f"pysplishsplash not importable ({e}): pip install pysplishsplash==2.19.0, and on "
+                 "Debian run with LD_PRELOAD=/lib/x86_64-linux-gnu/libGLdispatch.so.0")
     work = tempfile.mkdtemp(prefix="peer_martin_moyce_")
     if args.one:
         print("RESULT " + json.dumps(run(args.one, args, work)))
