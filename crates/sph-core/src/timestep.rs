@@ -19,8 +19,9 @@ pub enum TimeStepLimit {
     BodyForce,
     /// Capillary waves `0.25 √(ρ₀h³/(2πσ))`.
     Capillary,
-    /// DFSPH's convergence: half the last step after a solve ran out of iterations, else at
-    /// most 1.5 times the last step.
+    /// DFSPH's convergence: a sixteenth of the stable step first; half the last step after a
+    /// solve ran out of iterations; the allowed step held after a solve that needed more than
+    /// half of them or a step cut short; else at most 1.5 times the last step.
     Convergence,
     /// The user's largest step, `time.max_dt`.
     MaxDt,
@@ -39,7 +40,8 @@ impl fmt::Display for TimeStepLimit {
             Self::BodyForce => "body-force (0.25·√(h/|a|))",
             Self::Capillary => "capillary (0.25·√(ρ₀h³/(2πσ)))",
             Self::Convergence => {
-                "solver convergence (½ the last step after max_iterations, else ≤ 1.5×)"
+                "solver convergence (1/16 of the stable step first, ½ the last after max_iterations, \
+                 else ≤ 1.5×)"
             }
             Self::MaxDt => "time.max_dt",
             Self::Remaining => "remaining time",

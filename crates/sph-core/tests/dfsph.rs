@@ -187,3 +187,33 @@ fn a_dfsph_scene_reads_from_toml() {
         })
     ));
 }
+
+/// Regression: DFSPH's first step from rest was the full stable step, in which the solve ran
+/// out of iterations building the pressure of a tall column, and a step cut short to land on
+/// a sample time let the next one jump back to the full step; the halving that followed a
+/// failed solve came too late. Martin & Moyce's column 48 layers tall (a/d = 24) in a tank as
+/// deep as it is wide then had its bottom corner 42–60 % compressed within 16 ms and threw
+/// particles at 3 m/s, twice the speed of a free fall from the column's top. Sampled every
+/// 5 ms over the surge's first 60 ms, no particle may be compressed by more than 5 % (it
+/// reaches about 1 % where the surge turns at the back wall's foot) or move faster than that
+/// free fall, `√(2g·2a)` = 1.5 m/s.
+#[test]
+fn a_tall_column_starts_without_crushing_its_bottom_corner() {
+    let a = sph_core::constants::MARTIN_MOYCE_WIDTH;
+    let mut scene = sph_core::presets::martin_moyce(a / 24.0, a);
+    scene.pressure = PressureModel::Dfsph(Dfsph::default());
+    let mut sim = Simulation::new(scene).unwrap();
+    let rho0 = sim.resolution().rest_density;
+    let free_fall = (2.0 * GRAVITY as f32 * 2.0 * a).sqrt();
+    for k in 1..=12 {
+        sim.advance_to(0.005 * k as f64).unwrap();
+        let densest = sim.densities().iter().copied().fold(0.0f32, f32::max);
+        let fastest = sim.diagnostics().max_speed;
+        assert!(
+            densest < 1.05 * rho0 && fastest < free_fall,
+            "t = {} ms: densest {densest} kg/m³, fastest {fastest} m/s after {} steps",
+            5 * k,
+            sim.diagnostics().steps
+        );
+    }
+}

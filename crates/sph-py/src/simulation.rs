@@ -294,8 +294,9 @@ impl PySimulation {
     }
 
     /// The diagnostics of the last call as a dict: `time` (s), `dt` (s, the last substep),
-    /// `limit` (what bounded it: acoustic, velocity_cfl (DFSPH), viscous, body_force, capillary,
-    /// max_dt, remaining or fixed), `steps` (all so far), `substeps` (in the last call),
+    /// `allowed_dt` (s, what the limits allowed it: `dt` unless it was cut short to land on the
+    /// target), `limit` (what bounded it: acoustic, velocity_cfl (DFSPH), viscous, body_force,
+    /// capillary, convergence (DFSPH), max_dt, remaining or fixed), `steps` (all so far), `substeps` (in the last call),
     /// `particles`,
     /// `mean_density_error` and `max_density_error` (fractions of ρ₀), `kinetic_energy` (J),
     /// `max_speed` (m/s), `mean_neighbours`, `emitted` and `removed` (particles, in total), and

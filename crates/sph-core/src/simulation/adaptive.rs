@@ -140,10 +140,11 @@ impl Simulation {
                     dt,
                     end: self.time + dt as f64,
                     limit: TimeStepLimit::Fixed,
+                    allowed: dt,
                 })
             }
             Clock::Until(target) => {
-                let (limit, dt) = self.adaptive_dt(target - self.time, control);
+                let (limit, dt, allowed) = self.adaptive_dt(target - self.time, control);
                 let min_dt = self.scene.time.min_dt;
                 if limit != TimeStepLimit::Remaining && dt < min_dt {
                     return Err(SphError::StepTooShort {
@@ -157,7 +158,12 @@ impl Simulation {
                     TimeStepLimit::Remaining => target,
                     _ => self.time + dt as f64,
                 };
-                Ok(StepPlan { dt, end, limit })
+                Ok(StepPlan {
+                    dt,
+                    end,
+                    limit,
+                    allowed,
+                })
             }
         }
     }
@@ -182,7 +188,9 @@ impl Simulation {
         Ok(())
     }
 
-    fn adaptive_dt(&self, remaining: f64, control: Option<f32>) -> (TimeStepLimit, f32) {
+    /// The step toward a target `remaining` seconds away: what set it, its length and the
+    /// length the limits and `control` allowed before the last stretch was split (s).
+    fn adaptive_dt(&self, remaining: f64, control: Option<f32>) -> (TimeStepLimit, f32, f32) {
         let (mut limit, mut dt) = tightest(&self.current_limits());
         if self.scene.time.max_dt < dt {
             (limit, dt) = (TimeStepLimit::MaxDt, self.scene.time.max_dt);
@@ -199,11 +207,11 @@ impl Simulation {
         // (an f32 a little short of it) took three steps each, not two.
         let steps = remaining / (dt as f64 * (1.0 + STEP_SLACK));
         if steps <= 1.0 {
-            (TimeStepLimit::Remaining, remaining as f32)
+            (TimeStepLimit::Remaining, remaining as f32, dt)
         } else if steps <= 2.0 {
-            (limit, (remaining / 2.0) as f32)
+            (limit, (remaining / 2.0) as f32, dt)
         } else {
-            (limit, dt)
+            (limit, dt, dt)
         }
     }
 }

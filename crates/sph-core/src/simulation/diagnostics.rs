@@ -11,6 +11,10 @@ pub struct Diagnostics {
     pub time: f64,
     /// The last step size, s.
     pub dt: f32,
+    /// The longest step the stability limits and the solver's own control allowed at the last
+    /// step, s: `dt`, unless that step was cut short to land on the target of `advance`.
+    #[serde(default)]
+    pub allowed_dt: f32,
     /// What chose (adaptive) or checked (fixed) the last step size.
     pub limit: TimeStepLimit,
     /// Steps taken since the start.
@@ -46,6 +50,7 @@ impl Default for Diagnostics {
         Self {
             time: 0.0,
             dt: 0.0,
+            allowed_dt: 0.0,
             limit: TimeStepLimit::Fixed,
             steps: 0,
             substeps: 0,

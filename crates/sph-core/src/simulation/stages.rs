@@ -26,6 +26,7 @@ impl Stages for Simulation {
         let d = &self.diagnostics;
         LastStep {
             dt: d.dt,
+            allowed: d.allowed_dt,
             limit: d.limit,
             pressure_iterations: d.pressure_solve.iterations,
             max_dt: self.scene.time.max_dt,
@@ -199,7 +200,7 @@ impl Stages for Simulation {
 
     fn commit(&mut self, plan: StepPlan) -> Result<()> {
         self.check_finite()?;
-        self.commit_state(plan.dt, plan.end, plan.limit);
+        self.commit_state(plan);
         Ok(())
     }
 
@@ -391,7 +392,13 @@ impl Simulation {
         Ok(())
     }
 
-    fn commit_state(&mut self, dt: f32, end: f64, limit: crate::timestep::TimeStepLimit) {
+    fn commit_state(&mut self, plan: StepPlan) {
+        let StepPlan {
+            dt,
+            end,
+            limit,
+            allowed,
+        } = plan;
         self.update_collider_forces();
         let ws = &mut self.ws;
         std::mem::swap(&mut self.positions, &mut ws.next_positions);
@@ -414,6 +421,7 @@ impl Simulation {
         };
         d.time = self.time;
         d.dt = dt;
+        d.allowed_dt = allowed;
         d.limit = limit;
         d.steps += 1;
         d.pressure_solve = ws.dfsph.density_report;

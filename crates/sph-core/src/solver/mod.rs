@@ -59,6 +59,9 @@ pub(crate) struct StepPlan {
     pub dt: f32,
     pub end: f64,
     pub limit: TimeStepLimit,
+    /// The step the limits and the solver's control allowed, s: `dt` unless the step was cut
+    /// short to land on its target.
+    pub allowed: f32,
 }
 
 /// What the last step left for the next one to read.
@@ -66,6 +69,8 @@ pub(crate) struct StepPlan {
 pub(crate) struct LastStep {
     /// Its length, s (0 before the first step).
     pub dt: f32,
+    /// The step its limits and control allowed, s ([`crate::Diagnostics::allowed_dt`]).
+    pub allowed: f32,
     /// What set it.
     pub limit: TimeStepLimit,
     /// DFSPH's density-solve iterations in it.

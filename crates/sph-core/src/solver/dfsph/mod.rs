@@ -47,6 +47,11 @@ impl Default for Dfsph {
     }
 }
 
+/// The first step's share of the stable step: `1/16`, the shortest a control may ask for
+/// (`Simulation::adaptive_dt` floors it there), so the first step makes 1/256 of a full
+/// step's compression.
+const FIRST_STEP_SHARE: f32 = 1.0 / 16.0;
+
 /// One step, as Algorithm 1 of Bender & Koschier (2017): neighbours → densities and factors →
 /// divergence solve → non-pressure accelerations → time step → predicted velocities → density
 /// solve → positions; then the colliders and the commit.
@@ -57,7 +62,8 @@ pub(crate) fn step(sim: &mut impl Stages, settings: &Dfsph, clock: Clock) -> Res
     compute_factors(&mut sim.parts());
     make_divergence_free(&mut sim.parts(), settings, &last);
     sim.accelerations(None);
-    let plan = sim.time_step(clock, step_control(settings, &last))?;
+    let stable = sim.stable_dt();
+    let plan = sim.time_step(clock, step_control(settings, &last, stable))?;
     let share = (plan.dt / sim.stable_dt()).min(1.0);
     sim.predict_velocities(plan.dt);
     let length = StepLength {
@@ -118,20 +124,28 @@ fn correct_density_error(p: &mut Parts, settings: &Dfsph, length: StepLength) {
     );
 }
 
-/// DFSPH's step control: a density solve that ran out of iterations left compression behind,
-/// and the next, shorter step has less to correct (the compression a step makes grows as
-/// `g Δt²`); after a solve that converged the step may grow again, by at most half. A tall
-/// column started with the largest step otherwise crushes its bottom layer into the floor
-/// (measured at 200k particles: 11 m/s at 0.04 s, against 1.1 m/s with this control).
-fn step_control(settings: &Dfsph, last: &LastStep) -> Option<f32> {
+/// DFSPH's step control. The compression a step makes grows as `g Δt²`, and the solve
+/// removes it only where its iterations reach:
+/// - the first step is a sixteenth of the stable one (`stable`, s), so a column at rest
+///   builds its pressure over a few short steps instead of in one solve that runs out of
+///   iterations (Martin & Moyce's column at a/d = 24 in a 3D tank: the first full step left
+///   the bottom corner 42–60 % compressed and threw particles at 3 m/s, twice the free-fall
+///   speed, and the surge front ran 157 % ahead at a/d = 36);
+/// - a solve that ran out of iterations left compression behind: the next step is halved;
+/// - a step cut short to land on a target (or fixed by the caller) tested no longer one, and
+///   a solve that needed more than half its iterations would run out after a longer step:
+///   the step holds at what was allowed (a cut step once let the next one jump to the full
+///   stable step, which crushed the column in 5 ms samples as it had from rest);
+/// - otherwise it may grow, by at most half.
+fn step_control(settings: &Dfsph, last: &LastStep, stable: f32) -> Option<f32> {
+    let cut = matches!(last.limit, TimeStepLimit::Remaining | TimeStepLimit::Fixed);
     if last.dt <= 0.0 {
-        return None;
-    }
-    if last.pressure_iterations >= settings.max_iterations {
+        Some(stable * FIRST_STEP_SHARE)
+    } else if last.pressure_iterations >= settings.max_iterations {
         Some(0.5 * last.dt)
-    } else if matches!(last.limit, TimeStepLimit::Remaining | TimeStepLimit::Fixed) {
-        None
+    } else if cut || 2 * last.pressure_iterations > settings.max_iterations {
+        Some(last.allowed.max(last.dt))
     } else {
-        Some(1.5 * last.dt)
+        Some(1.5 * last.allowed.max(last.dt))
     }
 }
