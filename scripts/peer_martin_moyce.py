@@ -31,7 +31,10 @@ import subprocess
 import sys
 import tempfile
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError as e:
+    sys.exit(f"numpy not importable ({e}): pip install numpy pysplishsplash==2.19.0")
 
 A = 0.05715
 G = 9.81
@@ -152,6 +155,11 @@ def run(n, args, work):
     base.runSimulation()
     base.cleanup()
     t, z, h = (np.array(c) for c in zip(*history))
+    # A front behind the back wall or past Ritter's bound Z ≤ 1 + 2T is a run that blew up,
+    # not a measurement.
+    sane = np.isfinite(z).all() and np.isfinite(h).all()
+    if not (sane and (z >= 0).all() and (z <= 1 + 2 * t + 0.5).all()):
+        return {"a_over_d": n, "particles": count, "steps": len(history) - 1, "blew_up": True}
     front_err = [(np.interp(T, t, z) - Z) / Z for T, Z in fronts]
     height_err = [(np.interp(tau * math.sqrt(2), t, h) - H) / H for tau, H in heights]
     return {"a_over_d": n, "particles": count, "steps": len(history) - 1,
@@ -162,8 +170,8 @@ def run(n, args, work):
 def at_least(low, kind):
     def parse(text):
         value = kind(text)
-        if not value >= low:
-            raise argparse.ArgumentTypeError(f"{text}: must be at least {low}")
+        if not (math.isfinite(value) and value >= low):
+            raise argparse.ArgumentTypeError(f"{text}: must be a finite number, at least {low}")
         return value
     return parse
 
@@ -179,25 +187,32 @@ def main():
     parser.add_argument("--nu", type=at_least(0.0, float), default=1e-6, help="kinematic viscosity, m²/s")
     parser.add_argument("--wall-nu", type=at_least(0.0, float), default=0.0,
                         help="SPlisHSPlasH's boundary viscosity, m²/s (0: free-slip walls)")
-    parser.add_argument("--one", type=int, help=argparse.SUPPRESS)
+    parser.add_argument("--one", type=at_least(2, int), help=argparse.SUPPRESS)
     args = parser.parse_args()
     try:
         import pysplishsplash  # noqa: F401
     except ImportError as e:
         sys.exit(f"pysplishsplash not importable ({e}): pip install pysplishsplash==2.19.0, and on "
                  "Debian run with LD_PRELOAD=/lib/x86_64-linux-gnu/libGLdispatch.so.0")
-    work = tempfile.mkdtemp(prefix="peer_martin_moyce_")
-    if args.one:
-        print("RESULT " + json.dumps(run(args.one, args, work)))
+    if args.one is not None:
+        with tempfile.TemporaryDirectory(prefix="peer_martin_moyce_") as work:
+            print("RESULT " + json.dumps(run(args.one, args, work)))
         return
     print(f"SPlisHSPlasH 2.19 {args.method}, {args.boundary} walls, depth {args.depth} a, nu {args.nu:g} m2/s, "
           f"wall nu {args.wall_nu:g} m2/s")
     print("a/d | particles | steps | front RMS % | front bias % | height RMS % | height bias %")
     for n in args.resolution:
         # SPlisHSPlasH keeps its simulation in process-wide singletons: one process per run.
-        out = subprocess.run([sys.executable, __file__, "--one", str(n)] + sys.argv[1:],
-                             capture_output=True, text=True, check=True).stdout
-        r = json.loads(out.split("RESULT ")[-1])
+        child = subprocess.run([sys.executable, __file__, "--one", str(n)] + sys.argv[1:],
+                               capture_output=True, text=True)
+        if child.returncode != 0 or "RESULT " not in child.stdout:
+            tail = "\n".join((child.stderr or child.stdout).strip().splitlines()[-5:])
+            sys.exit(f"a/d = {n}: SPlisHSPlasH's run failed (exit {child.returncode}):\n{tail}")
+        r = json.loads(child.stdout.split("RESULT ")[-1])
+        if r.get("blew_up"):
+            print(f"{n} | {r['particles']} | {r['steps']} | blew up: its front left the tank "
+                  "or passed Ritter's bound 1 + 2T", flush=True)
+            continue
         print(f"{r['a_over_d']} | {r['particles']} | {r['steps']} | {r['front_rms']:.1f} | "
               f"{r['front_bias']:+.1f} | {r['height_rms']:.1f} | {r['height_bias']:+.1f}", flush=True)
 

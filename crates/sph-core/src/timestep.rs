@@ -41,7 +41,7 @@ impl fmt::Display for TimeStepLimit {
             Self::Capillary => "capillary (0.25·√(ρ₀h³/(2πσ)))",
             Self::Convergence => {
                 "solver convergence (1/16 of the stable step first, ½ the last after max_iterations, \
-                 else ≤ 1.5×)"
+                 held after a cut step or over half the iterations, else ≤ 1.5×)"
             }
             Self::MaxDt => "time.max_dt",
             Self::Remaining => "remaining time",

@@ -195,8 +195,8 @@ fn a_dfsph_scene_reads_from_toml() {
 /// deep as it is wide then had its bottom corner 42–60 % compressed within 16 ms and threw
 /// particles at 3 m/s, twice the speed of a free fall from the column's top. Sampled every
 /// 5 ms over the surge's first 60 ms, no particle may be compressed by more than 5 % (it
-/// reaches about 1 % where the surge turns at the back wall's foot) or move faster than that
-/// free fall, `√(2g·2a)` = 1.5 m/s.
+/// reaches about 1 % where the surge turns at the back wall's foot) or move faster than
+/// Ritter's front on a dry bed, `2√(g·2a)` = 2.1 m/s, the fastest the collapse can drive it.
 #[test]
 fn a_tall_column_starts_without_crushing_its_bottom_corner() {
     let a = sph_core::constants::MARTIN_MOYCE_WIDTH;
@@ -204,16 +204,46 @@ fn a_tall_column_starts_without_crushing_its_bottom_corner() {
     scene.pressure = PressureModel::Dfsph(Dfsph::default());
     let mut sim = Simulation::new(scene).unwrap();
     let rho0 = sim.resolution().rest_density;
-    let free_fall = (2.0 * GRAVITY as f32 * 2.0 * a).sqrt();
+    let ritter = 2.0 * (GRAVITY as f32 * 2.0 * a).sqrt();
     for k in 1..=12 {
         sim.advance_to(0.005 * k as f64).unwrap();
         let densest = sim.densities().iter().copied().fold(0.0f32, f32::max);
         let fastest = sim.diagnostics().max_speed;
         assert!(
-            densest < 1.05 * rho0 && fastest < free_fall,
+            densest < 1.05 * rho0 && fastest < ritter,
             "t = {} ms: densest {densest} kg/m³, fastest {fastest} m/s after {} steps",
             5 * k,
             sim.diagnostics().steps
         );
     }
+}
+
+/// Regression (review of the start-from-rest control): its first step, a sixteenth of the
+/// stable one, fell under a `time.min_dt` the scene was accepted with, and the first
+/// `advance` failed; and with `max_iterations = 3` every solve (which runs at least two
+/// iterations) counted as heavy, so the step never grew from that sixteenth.
+#[test]
+fn the_start_from_rest_respects_min_dt_and_a_small_iteration_cap() {
+    let mut scene = dfsph_scene(0.04);
+    scene.time.min_dt = 1e-3;
+    scene.time.max_dt = 2e-3;
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.advance(0.02).unwrap();
+    assert!(sim.diagnostics().dt >= 1e-3, "{:?}", sim.diagnostics());
+
+    let mut scene = dfsph_scene(0.04);
+    if let PressureModel::Dfsph(d) = &mut scene.pressure {
+        d.max_iterations = 3;
+    }
+    let mut sim = Simulation::new(scene).unwrap();
+    let stable = tightest(&sim.time_step_limits())
+        .1
+        .min(sim.scene().time.max_dt);
+    sim.advance(0.1).unwrap();
+    let d = sim.diagnostics();
+    assert!(
+        d.allowed_dt > 2.0 * stable / 16.0,
+        "{d:?}: no longer than twice the first step, {} s",
+        stable / 16.0
+    );
 }

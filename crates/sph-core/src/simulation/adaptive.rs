@@ -195,9 +195,11 @@ impl Simulation {
         if self.scene.time.max_dt < dt {
             (limit, dt) = (TimeStepLimit::MaxDt, self.scene.time.max_dt);
         }
-        // Floored at a sixteenth of the physical limit: a solve that cannot converge at all
-        // (particles on top of each other) must not stall the simulation.
-        if let Some(convergence) = control.map(|c| c.max(dt / 16.0))
+        // Floored at a sixteenth of the physical limit, and at `time.min_dt`: a solve that
+        // cannot converge at all (particles on top of each other) must not stall the
+        // simulation, and a solver's own preference must not make a valid scene fail.
+        let floor = (dt / 16.0).max(self.scene.time.min_dt);
+        if let Some(convergence) = control.map(|c| c.max(floor))
             && convergence < dt
         {
             (limit, dt) = (TimeStepLimit::Convergence, convergence);

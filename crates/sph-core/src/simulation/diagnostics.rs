@@ -12,7 +12,8 @@ pub struct Diagnostics {
     /// The last step size, s.
     pub dt: f32,
     /// The longest step the stability limits and the solver's own control allowed at the last
-    /// step, s: `dt`, unless that step was cut short to land on the target of `advance`.
+    /// step, s: `dt`, unless that step was cut short to land on the target of `advance`; after
+    /// `step(dt)`, the caller's `dt`.
     #[serde(default)]
     pub allowed_dt: f32,
     /// What chose (adaptive) or checked (fixed) the last step size.

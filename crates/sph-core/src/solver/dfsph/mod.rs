@@ -133,17 +133,20 @@ fn correct_density_error(p: &mut Parts, settings: &Dfsph, length: StepLength) {
 ///   speed, and the surge front ran 157 % ahead at a/d = 36);
 /// - a solve that ran out of iterations left compression behind: the next step is halved;
 /// - a step cut short to land on a target (or fixed by the caller) tested no longer one, and
-///   a solve that needed more than half its iterations would run out after a longer step:
-///   the step holds at what was allowed (a cut step once let the next one jump to the full
-///   stable step, which crushed the column in 5 ms samples as it had from rest);
+///   a solve that needed more than half its iterations (and more than the least it always
+///   runs) would run out after a longer step: the step holds at what was allowed (a cut step
+///   once let the next one jump to the full stable step, which crushed the column in 5 ms
+///   samples as it had from rest);
 /// - otherwise it may grow, by at most half.
 fn step_control(settings: &Dfsph, last: &LastStep, stable: f32) -> Option<f32> {
     let cut = matches!(last.limit, TimeStepLimit::Remaining | TimeStepLimit::Fixed);
+    let heavy = last.pressure_iterations > solves::MIN_DENSITY_ITERATIONS
+        && 2 * last.pressure_iterations > settings.max_iterations;
     if last.dt <= 0.0 {
         Some(stable * FIRST_STEP_SHARE)
     } else if last.pressure_iterations >= settings.max_iterations {
         Some(0.5 * last.dt)
-    } else if cut || 2 * last.pressure_iterations > settings.max_iterations {
+    } else if cut || heavy {
         Some(last.allowed.max(last.dt))
     } else {
         Some(1.5 * last.allowed.max(last.dt))

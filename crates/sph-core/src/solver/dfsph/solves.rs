@@ -17,7 +17,7 @@ use wide::f32x8;
 
 /// Iterations each solve runs at least, as SPlisHSPlasH: the density solve's first iteration
 /// only measures the warm start.
-const MIN_DENSITY_ITERATIONS: u32 = 2;
+pub(super) const MIN_DENSITY_ITERATIONS: u32 = 2;
 const MIN_DIVERGENCE_ITERATIONS: u32 = 1;
 
 /// The share of the last step's pressure the density solve starts from. Iterations only add
