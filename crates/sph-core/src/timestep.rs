@@ -55,6 +55,11 @@ impl fmt::Display for TimeStepLimit {
 /// `study::stability` is 0.82–1.07 over k = 10²–10⁶ m²/s²; λ = 1 gained up to 3 % of MgH/2.
 pub const MAX_ACOUSTIC_CFL: f32 = 0.8;
 
+/// The shortest step a solver's own control may ask for, as a share of the stable step: a
+/// solve that cannot converge at all (particles on top of each other) must not stall the
+/// simulation.
+pub(crate) const SHORTEST_CONTROL_SHARE: f32 = 1.0 / 16.0;
+
 /// How time steps are chosen and checked.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

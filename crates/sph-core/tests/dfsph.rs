@@ -95,8 +95,15 @@ fn every_step_of_a_dam_break_meets_the_density_tolerance() {
 
 /// One step of the length the limits give now, so that every step's report is seen.
 fn one_step(sim: &mut Simulation) -> sph_core::Diagnostics {
-    let (_, dt) = tightest(&sim.time_step_limits());
-    *sim.step(dt.min(sim.scene().time.max_dt)).unwrap()
+    let dt = stable_step(sim);
+    *sim.step(dt).unwrap()
+}
+
+/// The longest step the limits and `time.max_dt` allow now, s.
+fn stable_step(sim: &Simulation) -> f32 {
+    tightest(&sim.time_step_limits())
+        .1
+        .min(sim.scene().time.max_dt)
 }
 
 #[test]
@@ -236,9 +243,7 @@ fn the_start_from_rest_respects_min_dt_and_a_small_iteration_cap() {
         d.max_iterations = 3;
     }
     let mut sim = Simulation::new(scene).unwrap();
-    let stable = tightest(&sim.time_step_limits())
-        .1
-        .min(sim.scene().time.max_dt);
+    let stable = stable_step(&sim);
     sim.advance(0.1).unwrap();
     let d = sim.diagnostics();
     assert!(

@@ -5,7 +5,7 @@ use super::Simulation;
 use crate::error::{Result, SphError};
 use crate::problems::{show, show64};
 use crate::solver::{self, Clock, StepPlan, passes};
-use crate::timestep::{TimeStepLimit, tightest};
+use crate::timestep::{SHORTEST_CONTROL_SHARE, TimeStepLimit, tightest};
 
 /// Steps shorter than this fraction of a limit are snapped onto the target time instead.
 const SNAP: f64 = 1e-9;
@@ -195,10 +195,9 @@ impl Simulation {
         if self.scene.time.max_dt < dt {
             (limit, dt) = (TimeStepLimit::MaxDt, self.scene.time.max_dt);
         }
-        // Floored at a sixteenth of the physical limit, and at `time.min_dt`: a solve that
-        // cannot converge at all (particles on top of each other) must not stall the
-        // simulation, and a solver's own preference must not make a valid scene fail.
-        let floor = (dt / 16.0).max(self.scene.time.min_dt);
+        // Floored at its shortest share of the physical limit, and at `time.min_dt`: a
+        // solver's own preference must not make a valid scene fail.
+        let floor = (dt * SHORTEST_CONTROL_SHARE).max(self.scene.time.min_dt);
         if let Some(convergence) = control.map(|c| c.max(floor))
             && convergence < dt
         {

@@ -9,7 +9,7 @@ pub use solves::SolveReport;
 
 use super::{Clock, LastStep, Parts, Stages};
 use crate::error::Result;
-use crate::timestep::TimeStepLimit;
+use crate::timestep::{SHORTEST_CONTROL_SHARE, TimeStepLimit};
 use serde::{Deserialize, Serialize};
 use solves::{SolverInputs, StepLength};
 
@@ -47,11 +47,6 @@ impl Default for Dfsph {
     }
 }
 
-/// The first step's share of the stable step: `1/16`, the shortest a control may ask for
-/// (`Simulation::adaptive_dt` floors it there), so the first step makes 1/256 of a full
-/// step's compression.
-const FIRST_STEP_SHARE: f32 = 1.0 / 16.0;
-
 /// One step, as Algorithm 1 of Bender & Koschier (2017): neighbours → densities and factors →
 /// divergence solve → non-pressure accelerations → time step → predicted velocities → density
 /// solve → positions; then the colliders and the commit.
@@ -64,7 +59,7 @@ pub(crate) fn step(sim: &mut impl Stages, settings: &Dfsph, clock: Clock) -> Res
     sim.accelerations(None);
     let stable = sim.stable_dt();
     let plan = sim.time_step(clock, step_control(settings, &last, stable))?;
-    let share = (plan.dt / sim.stable_dt()).min(1.0);
+    let share = (plan.dt / stable).min(1.0);
     sim.predict_velocities(plan.dt);
     let length = StepLength {
         dt: plan.dt,
@@ -126,7 +121,8 @@ fn correct_density_error(p: &mut Parts, settings: &Dfsph, length: StepLength) {
 
 /// DFSPH's step control. The compression a step makes grows as `g Δt²`, and the solve
 /// removes it only where its iterations reach:
-/// - the first step is a sixteenth of the stable one (`stable`, s), so a column at rest
+/// - the first step is the shortest a control may ask for, a sixteenth of the stable one
+///   (`stable`, s), so it makes 1/256 of a full step's compression and a column at rest
 ///   builds its pressure over a few short steps instead of in one solve that runs out of
 ///   iterations (Martin & Moyce's column at a/d = 24 in a 3D tank: the first full step left
 ///   the bottom corner 42–60 % compressed and threw particles at 3 m/s, twice the free-fall
@@ -142,13 +138,14 @@ fn step_control(settings: &Dfsph, last: &LastStep, stable: f32) -> Option<f32> {
     let cut = matches!(last.limit, TimeStepLimit::Remaining | TimeStepLimit::Fixed);
     let heavy = last.pressure_iterations > solves::MIN_DENSITY_ITERATIONS
         && 2 * last.pressure_iterations > settings.max_iterations;
+    let allowed = last.allowed.max(last.dt);
     if last.dt <= 0.0 {
-        Some(stable * FIRST_STEP_SHARE)
+        Some(stable * SHORTEST_CONTROL_SHARE)
     } else if last.pressure_iterations >= settings.max_iterations {
         Some(0.5 * last.dt)
     } else if cut || heavy {
-        Some(last.allowed.max(last.dt))
+        Some(allowed)
     } else {
-        Some(1.5 * last.allowed.max(last.dt))
+        Some(1.5 * allowed)
     }
 }
